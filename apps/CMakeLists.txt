@@ -1,1 +1,12 @@
+add_library(contactplan_cli cli_common.cc cmd_info.cc)
+target_link_libraries(contactplan_cli PUBLIC contactplan_model CLI11::CLI11 nlohmann_json::nlohmann_json)
 
+add_executable(contactplan main.cc)
+target_compile_definitions(contactplan PRIVATE CONTACTPLAN_VERSION="${PROJECT_VERSION}")
+target_link_libraries(contactplan PRIVATE contactplan_cli)
+
+if(CONTACTPLAN_FUZZ)
+  add_executable(fuzz_task_file fuzz_task_file.cc)
+  target_link_options(fuzz_task_file PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(fuzz_task_file PRIVATE contactplan_model)
+endif()

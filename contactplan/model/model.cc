@@ -1,0 +1,300 @@
+#include "contactplan/model/model.h"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <set>
+
+#include "contactplan/io/error.h"
+#include "contactplan/model/mjcf_compat.h"
+
+namespace contactplan::model {
+namespace {
+
+using io::InputError;
+
+bool IsAxis(const mjtNum* axis, int k) {
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(axis[i] - (i == k ? 1.0 : 0.0)) > 1e-9) return false;
+  }
+  return true;
+}
+
+std::string JointName(const mjModel* m, int j) {
+  const char* name = mj_id2name(m, mjOBJ_JOINT, j);
+  return name ? name : "#" + std::to_string(j);
+}
+
+}  // namespace
+
+Model::~Model() {
+  if (mj_ != nullptr) mj_deleteModel(mj_);
+}
+
+std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
+  std::shared_ptr<Model> model(new Model());
+  model->task_ = task;
+  model->mj_ = LoadMujocoModel(task.model_file);
+  const mjModel* m = model->mj_;
+  const std::string& file = task.file;
+  std::set<int> claimed;
+
+  // Objects: a body whose own joints are a free joint or a slide-x, slide-y, hinge-z triple.
+  for (size_t k = 0; k < task.objects.size(); ++k) {
+    const std::string field = "objects[" + std::to_string(k) + "]";
+    ObjectInfo info;
+    info.body = task.objects[k];
+    info.body_id = mj_name2id(m, mjOBJ_BODY, info.body.c_str());
+    if (info.body_id < 0) throw InputError(file, field, "no body named '" + info.body + "' in the model");
+    const int b = info.body_id;
+    const int first = m->body_jntadr[b];
+    const int count = m->body_jntnum[b];
+    if (count == 1 && m->jnt_type[first] == mjJNT_FREE) {
+      info.kind = ObjectKind::kFree;
+      info.nq = 7;
+      info.nv = 6;
+    } else if (count == 3 && m->jnt_type[first] == mjJNT_SLIDE && IsAxis(m->jnt_axis + 3 * first, 0) &&
+               m->jnt_type[first + 1] == mjJNT_SLIDE && IsAxis(m->jnt_axis + 3 * (first + 1), 1) &&
+               m->jnt_type[first + 2] == mjJNT_HINGE && IsAxis(m->jnt_axis + 3 * (first + 2), 2)) {
+      info.kind = ObjectKind::kPlanar;
+      info.nq = 3;
+      info.nv = 3;
+    } else {
+      throw InputError(file, field,
+                       "body '" + info.body +
+                           "' must have a free joint or slide-x, slide-y, hinge-z joints (planar)");
+    }
+    for (int j = first; j < first + count; ++j) claimed.insert(j);
+    info.q_index = model->nq_o_;
+    info.v_index = model->nv_o_;
+    info.mass = m->body_subtreemass[b];
+    const int qadr = m->jnt_qposadr[first];
+    const int dadr = m->jnt_dofadr[first];
+    for (int i = 0; i < info.nq; ++i) model->q_to_qpos_.push_back(qadr + i);
+    for (int i = 0; i < info.nv; ++i) model->v_to_dof_.push_back(dadr + i);
+    model->nq_o_ += info.nq;
+    model->nv_o_ += info.nv;
+    model->objects_.push_back(info);
+  }
+
+  // Robot: named hinge or slide joints.
+  for (size_t k = 0; k < task.robot_joints.size(); ++k) {
+    const std::string field = "robot.joints[" + std::to_string(k) + "]";
+    RobotJointInfo joint;
+    joint.name = task.robot_joints[k];
+    joint.joint_id = mj_name2id(m, mjOBJ_JOINT, joint.name.c_str());
+    if (joint.joint_id < 0) throw InputError(file, field, "no joint named '" + joint.name + "' in the model");
+    const int j = joint.joint_id;
+    if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) {
+      throw InputError(file, field, "joint '" + joint.name + "' must be a hinge or slide joint");
+    }
+    if (!claimed.insert(j).second) {
+      throw InputError(file, field, "joint '" + joint.name + "' already belongs to an object");
+    }
+    joint.q_index = model->nq_o_ + static_cast<int>(k);
+    joint.stiffness = task.stiffness[k];
+    joint.limited = m->jnt_limited[j] != 0;
+    joint.lower = m->jnt_range[2 * j];
+    joint.upper = m->jnt_range[2 * j + 1];
+    model->q_to_qpos_.push_back(m->jnt_qposadr[j]);
+    model->v_to_dof_.push_back(m->jnt_dofadr[j]);
+    model->robot_.push_back(joint);
+  }
+  for (int j = 0; j < m->njnt; ++j) {
+    if (!claimed.count(j)) {
+      throw InputError(file, "robot.joints",
+                       "model joint '" + JointName(m, j) +
+                           "' belongs to neither the robot nor an object; list it in robot.joints "
+                           "or remove it from the model");
+    }
+  }
+
+  const int nr = model->nq_r();
+  model->K_r_.resize(nr);
+  for (int i = 0; i < nr; ++i) model->K_r_[i] = model->robot_[i].stiffness;
+  if (task.sim.gravity) {
+    model->gravity_ = Eigen::Vector3d((*task.sim.gravity)[0], (*task.sim.gravity)[1],
+                                      (*task.sim.gravity)[2]);
+  } else {
+    model->gravity_ = Eigen::Vector3d(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
+  }
+
+  // Start configuration: qpos0, then the task's values.
+  model->q_start_.resize(model->nq());
+  model->FromQpos(m->qpos0, model->q_start_);
+  for (const auto& [body, values] : task.start_objects) {
+    const ObjectInfo* object = model->FindObject(body);
+    const std::string field = "start.objects." + body;
+    if (static_cast<int>(values.size()) != object->nq) {
+      throw InputError(file, field,
+                       "expected " + std::to_string(object->nq) +
+                           (object->kind == ObjectKind::kFree ? " numbers [x, y, z, qw, qx, qy, qz]"
+                                                              : " numbers [x, y, theta]") +
+                           ", got " + std::to_string(values.size()));
+    }
+    for (int i = 0; i < object->nq; ++i) model->q_start_[object->q_index + i] = values[i];
+  }
+  if (!task.start_q_r.empty()) {
+    for (int i = 0; i < nr; ++i) model->q_start_[model->nq_o_ + i] = task.start_q_r[i];
+  }
+  for (const ObjectInfo& object : model->objects_) {
+    if (object.kind != ObjectKind::kFree) continue;
+    const double norm = model->q_start_.segment<4>(object.q_index + 3).norm();
+    if (norm < 1e-9) {
+      throw InputError(file, "start.objects." + object.body, "quaternion must not be zero");
+    }
+  }
+  model->NormalizeQuaternions(model->q_start_);
+  for (int i = 0; i < nr; ++i) {
+    const RobotJointInfo& joint = model->robot_[i];
+    const double q = model->q_start_[model->nq_o_ + i];
+    if (joint.limited && (q < joint.lower - 1e-9 || q > joint.upper + 1e-9)) {
+      throw InputError(file, "start.q_r[" + std::to_string(i) + "]",
+                       "joint '" + joint.name + "' start " + std::to_string(q) + " outside its range [" +
+                           std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
+    }
+  }
+  return model;
+}
+
+const ObjectInfo* Model::FindObject(const std::string& body) const {
+  for (const ObjectInfo& object : objects_) {
+    if (object.body == body) return &object;
+  }
+  return nullptr;
+}
+
+void Model::ToQpos(const Eigen::Ref<const Eigen::VectorXd>& q, double* qpos) const {
+  for (int i = 0; i < mj_->nq; ++i) qpos[i] = mj_->qpos0[i];
+  for (int i = 0; i < nq(); ++i) qpos[q_to_qpos_[i]] = q[i];
+}
+
+void Model::FromQpos(const double* qpos, Eigen::Ref<Eigen::VectorXd> q) const {
+  for (int i = 0; i < nq(); ++i) q[i] = qpos[q_to_qpos_[i]];
+}
+
+void Model::Integrate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                      const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+                      Eigen::Ref<Eigen::VectorXd> q_next) const {
+  for (const ObjectInfo& object : objects_) {
+    const int iq = object.q_index, iv = object.v_index;
+    if (object.kind == ObjectKind::kPlanar) {
+      q_next.segment<3>(iq) = q.segment<3>(iq) + dt * v.segment<3>(iv);
+      continue;
+    }
+    q_next.segment<3>(iq) = q.segment<3>(iq) + dt * v.segment<3>(iv);
+    const Eigen::Quaterniond quat(q[iq + 3], q[iq + 4], q[iq + 5], q[iq + 6]);
+    const Eigen::Vector3d rotation = dt * v.segment<3>(iv + 3);
+    const double angle = rotation.norm();
+    Eigen::Quaterniond delta = Eigen::Quaterniond::Identity();
+    if (angle > 0.0) delta = Eigen::Quaterniond(Eigen::AngleAxisd(angle, rotation / angle));
+    const Eigen::Quaterniond next = (quat * delta).normalized();
+    q_next[iq + 3] = next.w();
+    q_next[iq + 4] = next.x();
+    q_next[iq + 5] = next.y();
+    q_next[iq + 6] = next.z();
+  }
+  q_next.tail(nq_r()) = q.tail(nq_r()) + dt * v.tail(nq_r());
+}
+
+void Model::NormalizeQuaternions(Eigen::Ref<Eigen::VectorXd> q) const {
+  for (const ObjectInfo& object : objects_) {
+    if (object.kind == ObjectKind::kFree) q.segment<4>(object.q_index + 3).normalize();
+  }
+}
+
+void Model::ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  Eigen::Ref<Eigen::MatrixXd> E) const {
+  E.setZero();
+  for (const ObjectInfo& object : objects_) {
+    const int iq = object.q_index, iv = object.v_index;
+    if (object.kind == ObjectKind::kPlanar) {
+      E.block<3, 3>(iq, iv).setIdentity();
+      continue;
+    }
+    E.block<3, 3>(iq, iv).setIdentity();
+    // d(quat ⊗ [1; ω/2]) / dω = ½ [−x −y −z; w −z y; z w −x; −y x w] (right multiplication).
+    const double w = q[iq + 3], x = q[iq + 4], y = q[iq + 5], z = q[iq + 6];
+    Eigen::Matrix<double, 4, 3> G;
+    G << -x, -y, -z, w, -z, y, z, w, -x, -y, x, w;
+    E.block<4, 3>(iq + 3, iv + 3) = 0.5 * G;
+  }
+  const int nr = nq_r();
+  E.bottomRightCorner(nr, nr).setIdentity();
+}
+
+void Model::CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const std::string& field) const {
+  if (q.size() != nq()) {
+    throw InputError("", field,
+                     "expected " + std::to_string(nq()) + " numbers (q_o then q_r), got " +
+                         std::to_string(q.size()));
+  }
+  for (int i = 0; i < q.size(); ++i) {
+    if (!std::isfinite(q[i])) throw InputError("", field, "entry " + CoordinateName(i) + " is not finite");
+  }
+  for (const ObjectInfo& object : objects_) {
+    if (object.kind == ObjectKind::kFree && q.segment<4>(object.q_index + 3).norm() < 1e-9) {
+      throw InputError("", field, "quaternion of '" + object.body + "' is zero");
+    }
+  }
+}
+
+void Model::CheckCommand(const Eigen::Ref<const Eigen::VectorXd>& u, const std::string& field) const {
+  if (u.size() != nq_r()) {
+    throw InputError("", field,
+                     "expected " + std::to_string(nq_r()) + " robot joint commands, got " +
+                         std::to_string(u.size()));
+  }
+  for (int i = 0; i < u.size(); ++i) {
+    if (!std::isfinite(u[i])) throw InputError("", field, "command for '" + robot_[i].name + "' is not finite");
+  }
+}
+
+void Model::ClampCommand(Eigen::Ref<Eigen::VectorXd> u) const {
+  for (int i = 0; i < nq_r(); ++i) {
+    if (robot_[i].limited) u[i] = std::min(std::max(u[i], robot_[i].lower), robot_[i].upper);
+  }
+}
+
+std::string Model::CoordinateName(int i) const {
+  static const char* kFree[] = {"x", "y", "z", "qw", "qx", "qy", "qz"};
+  static const char* kPlanar[] = {"x", "y", "theta"};
+  for (const ObjectInfo& object : objects_) {
+    if (i >= object.q_index && i < object.q_index + object.nq) {
+      const int k = i - object.q_index;
+      return object.body + "." + (object.kind == ObjectKind::kFree ? kFree[k] : kPlanar[k]);
+    }
+  }
+  return robot_[i - nq_o_].name;
+}
+
+Data::Data(std::shared_ptr<const Model> model) : model_(std::move(model)) {
+  d_ = mj_makeData(model_->mj());
+  if (d_ == nullptr) throw std::runtime_error("MuJoCo could not allocate mjData");
+  dense_M_.resize(static_cast<size_t>(model_->mj()->nv) * model_->mj()->nv);
+  SetConfiguration(model_->q_start());
+}
+
+Data::~Data() {
+  if (d_ != nullptr) mj_deleteData(d_);
+}
+
+void Data::SetConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  const mjModel* m = model_->mj();
+  model_->ToQpos(q, d_->qpos);
+  mj_kinematics(m, d_);
+  mj_comPos(m, d_);
+  mj_crb(m, d_);
+}
+
+void Data::MassMatrix(Eigen::Ref<Eigen::MatrixXd> M) const {
+  const mjModel* m = model_->mj();
+  mj_fullM(m, const_cast<double*>(dense_M_.data()), d_->qM);
+  const std::vector<int>& dof = model_->v_to_dof();
+  const int n = model_->nv();
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) M(i, j) = dense_M_[static_cast<size_t>(dof[i]) * m->nv + dof[j]];
+  }
+}
+
+}  // namespace contactplan::model

@@ -1,0 +1,107 @@
+// contactplan/opt/cones.h
+//
+// Symmetric-cone algebra of the interior-point solver (internal to contactplan/opt) on the product
+//
+//   K = {0}^z × R₊^l × Q^{q_1} × … × S₊^{p_1} × …
+//
+// (rotated cones are mapped to Q by the solver before they get here). Each cone carries the Euclidean
+// Jordan algebra used by the Nesterov–Todd method:
+//
+//   R₊:  u ∘ v = (u_i v_i),                 e = 1,           degree 1 per row
+//   Q:   u ∘ v = (uᵀv, u₀ v₁ + v₀ u₁),      e = (1, 0),      degree 1 per cone
+//   S₊:  U ∘ V = (UV + VU) / 2 (on svec),   e = svec(I),     degree p per cone
+//
+// Nesterov–Todd scaling W for s, z ∈ int K: W z = W⁻ᵀ s = λ (the scaled point); H = WᵀW maps z to s.
+//
+//   R₊:  W = diag(√(s_i / z_i)),  λ_i = √(s_i z_i).
+//   Q:   with J = diag(1, −I), s̄ = s / √(sᵀJs), z̄ = z / √(zᵀJz), γ = √((1 + s̄ᵀz̄) / 2),
+//        w̄ = (s̄ + J z̄) / (2γ) (so w̄ᵀJw̄ = 1) and η = (sᵀJs / zᵀJz)^{1/4}:
+//        W = Wᵀ = η (2 w̄ w̄ᵀ − J),  W⁻¹ = η⁻¹ (2 J w̄ w̄ᵀ J − J).
+//   S₊:  with S = L_s L_sᵀ, Z = L_z L_zᵀ (Cholesky) and L_zᵀ L_s = U Λ Vᵀ (SVD):
+//        R = L_s V Λ^{−1/2}, R⁻¹ = Λ^{−1/2} Uᵀ L_zᵀ,  W(X) = Rᵀ X R,  Wᵀ(X) = R X Rᵀ,
+//        so that W(Z) = W⁻ᵀ(S) = Λ (λ is diagonal in the scaled frame).
+//
+// All vectors have the full row count m; rows of the zero cone carry no scaling and every operator
+// below writes 0 there.
+#pragma once
+
+#include <Eigen/Core>
+#include <vector>
+
+namespace contactplan::opt {
+
+class ConeSet {
+ public:
+  // `zero` and `nonnegative` rows, then one second-order cone per entry of `second_order` (its
+  // dimension) and one PSD cone per entry of `psd` (its side p; p(p+1)/2 rows).
+  void Init(int zero, int nonnegative, const std::vector<int>& second_order,
+            const std::vector<int>& psd);
+
+  int rows() const { return m_; }
+  int zero_rows() const { return zero_; }
+  int nonnegative_rows() const { return nonnegative_; }
+  // ν: the degree of K (the number of "eigenvalues"), so that μ = sᵀz / ν on the central path.
+  int degree() const { return degree_; }
+  bool has_psd() const { return !psd_.empty(); }
+
+  struct Block {
+    int offset;  // First row.
+    int dim;     // Rows.
+    int side;    // p for a PSD cone, 0 otherwise.
+  };
+  const std::vector<Block>& second_order_blocks() const { return soc_; }
+  const std::vector<Block>& psd_blocks() const { return psd_; }
+
+  // e: the identity of the Jordan algebra (0 on zero-cone rows).
+  void Identity(Eigen::VectorXd* e) const;
+  // Smallest eigenvalue of u over all cones (+∞ when K has no nonzero cones).
+  double MinEigenvalue(const Eigen::VectorXd& u) const;
+  // u ← u + (1 − λ_min(u))·e on each cone where λ_min(u) < `margin` (Clarabel's shift to the interior).
+  void ShiftToInterior(Eigen::VectorXd* u, double margin) const;
+
+  // Computes the NT scaling of (s, z); false if either is not strictly interior.
+  bool UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z);
+  const Eigen::VectorXd& lambda() const { return lambda_; }
+
+  // out = W v, Wᵀ v, W⁻¹ v, W⁻ᵀ v, H v = WᵀW v. `out` must not alias `v`.
+  void ApplyW(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void ApplyWt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void ApplyWinvT(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+
+  // out = u ∘ v (the Jordan product); out = λ ∘ λ; out = λ \ r (solves λ ∘ out = r).
+  void JordanProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void LambdaSquared(Eigen::VectorXd* out) const;
+  void LambdaDivide(const Eigen::VectorXd& r, Eigen::VectorXd* out) const;
+
+  // Largest α ≤ alpha_max with λ + α d ∈ K, for a direction d in the scaled frame.
+  double StepLength(const Eigen::VectorXd& d, double alpha_max) const;
+
+  // G = W⁻ᵀ A_I for the rows I of the nonzero cones (A has m rows; G has m − z rows).
+  void ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const;
+  // Dense H block of second-order or PSD cone `block` (dim × dim).
+  void HBlock(const Block& block, Eigen::MatrixXd* H) const;
+
+  // svec / smat for a side-p PSD cone (lower triangle by columns, off-diagonals scaled by √2).
+  static void Smat(const double* v, int p, Eigen::MatrixXd* X);
+  static void Svec(const Eigen::MatrixXd& X, double* v);
+
+ private:
+  enum class ScalingKind { kW, kWt, kWinv, kWinvT };
+  void ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+
+  struct PsdScaling {
+    Eigen::MatrixXd R, Rinv, work1, work2, work3;
+    Eigen::VectorXd lambda;
+  };
+
+  int m_ = 0, zero_ = 0, nonnegative_ = 0, degree_ = 0;
+  std::vector<Block> soc_, psd_;
+  Eigen::VectorXd w_;       // R₊: √(s/z); Q: w̄ (per cone, at the cone's rows).
+  std::vector<double> eta_; // Q: η per cone.
+  mutable std::vector<PsdScaling> psd_scaling_;  // Work matrices are scratch for const methods.
+  Eigen::VectorXd lambda_;
+};
+
+}  // namespace contactplan::opt

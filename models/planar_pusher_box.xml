@@ -1,0 +1,53 @@
+<!-- Planar pusher and box (contactplan benchmark scene).
+     The plane of motion is world x-y; the table top is z = 0. The pusher is a vertical cylinder
+     (r 0.015 m) on slide-x / slide-y joints, hovering 5 mm above the table. The box (0.1 x 0.1 m,
+     0.1 kg) rests on the table and moves on slide-x, slide-y, hinge-z joints; its planar coordinates
+     equal its world (x, y, yaw) because the body frame starts at x = y = 0.
+
+     Collision bits: 1 = objects, 2 = robot, 4 = environment. Objects collide with everything, the robot
+     and the environment only with objects, so the robot never collides with itself or the table in
+     MuJoCo's plant. A planar object has no vertical freedom, so a table contact could only produce a
+     normal row with a zero Jacobian; the table is therefore visual here, and MuJoCo's plant models
+     table friction by dry joint friction (frictionloss = mu_table m g on the slides, a torsional bound
+     on the hinge). Friction: pusher 0.1, box 0.1 (MuJoCo's max rule gives pusher-box 0.1). -->
+<mujoco model="planar_pusher_box">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.001" gravity="0 0 -9.81"/>
+
+  <default>
+    <default class="object">
+      <geom contype="1" conaffinity="7" condim="3" friction="0.1 0.005 0.0001" rgba="0.85 0.55 0.2 1"/>
+    </default>
+    <default class="robot">
+      <geom contype="2" conaffinity="1" condim="3" friction="0.1 0.005 0.0001" rgba="0.3 0.3 0.35 1"/>
+      <joint damping="10" armature="0.01"/>
+    </default>
+    <default class="visual">
+      <geom contype="0" conaffinity="0" group="1"/>
+    </default>
+  </default>
+
+  <worldbody>
+    <light pos="0 0 2" dir="0 0 -1" directional="true"/>
+    <geom name="table" class="visual" type="plane" size="1 1 0.01" friction="0.5 0.005 0.0001"
+          rgba="0.6 0.65 0.7 1"/>
+
+    <body name="pusher" pos="0 0 0.03" childclass="robot">
+      <joint name="pusher_x" type="slide" axis="1 0 0" range="-0.6 0.6"/>
+      <joint name="pusher_y" type="slide" axis="0 1 0" range="-0.6 0.6"/>
+      <geom name="pusher" type="cylinder" size="0.015 0.025" mass="0.5"/>
+    </body>
+
+    <body name="box" pos="0 0 0.025" childclass="object">
+      <joint name="box_x" type="slide" axis="1 0 0" frictionloss="0.49"/>
+      <joint name="box_y" type="slide" axis="0 1 0" frictionloss="0.49"/>
+      <joint name="box_theta" type="hinge" axis="0 0 1" frictionloss="0.01"/>
+      <geom name="box" type="box" size="0.05 0.05 0.025" mass="0.1"/>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <position name="pusher_x" joint="pusher_x" kp="100" ctrlrange="-0.6 0.6"/>
+    <position name="pusher_y" joint="pusher_y" kp="100" ctrlrange="-0.6 0.6"/>
+  </actuator>
+</mujoco>

@@ -1,7 +1,10 @@
 #include "apps/cli_common.h"
 
+#include <cmath>
 #include <iostream>
+#include <sstream>
 
+#include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
 
 namespace contactplan::cli {
@@ -14,6 +17,75 @@ void AddTaskOptions(CLI::App* command, TaskArgs* args) {
 
 std::shared_ptr<const model::Model> LoadTaskModel(const TaskArgs& args) {
   return model::Model::Load(model::ParseTaskFile(args.path, args.overrides));
+}
+
+namespace {
+
+// Splits on spaces, tabs and commas; returns false when a token is not a finite number.
+bool SplitNumbers(const std::string& text, std::vector<double>* values, std::string* bad_token) {
+  std::string token;
+  std::string normalized = text;
+  for (char& c : normalized) c = (c == ',' || c == '\t' || c == '\r') ? ' ' : c;
+  std::istringstream tokens(normalized);
+  while (tokens >> token) {
+    size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size() || !std::isfinite(value)) {
+      *bad_token = token;
+      return false;
+    }
+    values->push_back(value);
+  }
+  return true;
+}
+
+}  // namespace
+
+Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size) {
+  std::vector<double> values;
+  std::string bad;
+  if (!SplitNumbers(text, &values, &bad)) {
+    throw io::InputError("", field, "expected finite numbers, got '" + bad + "'");
+  }
+  if (expected_size >= 0 && static_cast<int>(values.size()) != expected_size) {
+    throw io::InputError("", field,
+                         "expected " + std::to_string(expected_size) + " numbers, got " +
+                             std::to_string(values.size()));
+  }
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns) {
+  std::istringstream in(io::ReadFile(path));
+  std::vector<Eigen::VectorXd> rows;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') {
+      continue;
+    }
+    std::vector<double> values;
+    std::string bad;
+    if (!SplitNumbers(line, &values, &bad)) {
+      if (rows.empty() && number == 1) continue;  // A header line.
+      throw io::InputError(path, "inputs", "expected finite numbers, got '" + bad + "'", number);
+    }
+    if (static_cast<int>(values.size()) != columns) {
+      throw io::InputError(path, "inputs",
+                           "expected " + std::to_string(columns) + " commands per row, got " +
+                               std::to_string(values.size()),
+                           number);
+    }
+    rows.push_back(Eigen::Map<const Eigen::VectorXd>(values.data(), columns));
+  }
+  if (rows.empty()) throw io::InputError(path, "inputs", "expected at least one row of commands");
+  return rows;
 }
 
 int RunCommand(const std::function<int()>& body) {

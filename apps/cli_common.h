@@ -5,6 +5,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
 #include <functional>
 #include <memory>
 #include <string>
@@ -28,6 +29,14 @@ void AddTaskOptions(CLI::App* command, TaskArgs* args);
 
 // Parses the task with its overrides and loads its model (throws io::InputError).
 std::shared_ptr<const model::Model> LoadTaskModel(const TaskArgs& args);
+
+// Parses numbers separated by spaces or commas ("0.1, 0 0.2"); throws io::InputError(field) for a
+// token that is not a finite number or, when expected_size ≥ 0, for the wrong count.
+Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size);
+
+// Reads a CSV of commands, one row of `columns` numbers per step ('#' starts a comment line; a first
+// line that is not numeric is a header). Throws io::InputError(path, "inputs", …, line).
+std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns);
 
 // Runs `body`, mapping io::InputError to a message on stderr and exit 2, and any other exception
 // to a message and exit 1. Returns the exit code.

@@ -5,11 +5,14 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_common.h"
+#include "contactplan/contact/contact_query.h"
+#include "contactplan/io/json_eigen.h"
 
 namespace contactplan::cli {
 namespace {
 
-nlohmann::json DescribeModel(const model::Model& model) {
+nlohmann::json DescribeModel(const std::shared_ptr<const model::Model>& model_ptr) {
+  const model::Model& model = *model_ptr;
   const mjModel* m = model.mj();
   nlohmann::json j;
   j["task"] = model.task().name;
@@ -40,7 +43,24 @@ nlohmann::json DescribeModel(const model::Model& model) {
     const char* name = mj_id2name(m, mjOBJ_BODY, b);
     j["bodies"].push_back(name ? name : "#" + std::to_string(b));
   }
-  j["q_start"] = std::vector<double>(model.q_start().data(), model.q_start().data() + model.nq());
+  j["q_start"] = io::ToJson(model.q_start());
+
+  const contact::ContactQuery query(model_ptr);
+  model::Data data(model_ptr);
+  contact::ContactSet contacts;
+  query.Compute(&data, &contacts, false);
+  j["detection_distance"] = query.detection_distance();
+  j["candidate_pairs"] = query.candidate_pairs().size();
+  j["contacts"] = nlohmann::json::array();
+  for (const contact::Contact& c : contacts) {
+    const char* a = mj_id2name(m, mjOBJ_GEOM, c.geom_a);
+    const char* b = mj_id2name(m, mjOBJ_GEOM, c.geom_b);
+    j["contacts"].push_back({{"geom_a", a ? a : "#" + std::to_string(c.geom_a)},
+                             {"geom_b", b ? b : "#" + std::to_string(c.geom_b)},
+                             {"category", contact::PairCategoryName(c.category)},
+                             {"phi", c.phi},
+                             {"mu", c.mu}});
+  }
   return j;
 }
 
@@ -59,7 +79,14 @@ void PrintText(const nlohmann::json& j) {
     std::cout << "\n";
   }
   std::cout << "bodies    " << j["bodies"].size() << "\n"
-            << "q_start   " << j["q_start"] << "\n";
+            << "q_start   " << j["q_start"] << "\n"
+            << "contacts  " << j["contacts"].size() << " within delta " << j["detection_distance"]
+            << " m (" << j["candidate_pairs"] << " candidate pairs)\n";
+  for (const auto& c : j["contacts"]) {
+    std::cout << "  " << c["geom_a"].get<std::string>() << " - " << c["geom_b"].get<std::string>()
+              << "  phi " << c["phi"] << "  mu " << c["mu"] << "  (" << c["category"].get<std::string>()
+              << ")\n";
+  }
 }
 
 }  // namespace
@@ -73,7 +100,7 @@ void RegisterInfoCommand(CLI::App* app, int* exit_code) {
   command->callback([args, json, exit_code]() {
     *exit_code = RunCommand([&]() {
       const auto model = LoadTaskModel(*args);
-      const nlohmann::json j = DescribeModel(*model);
+      const nlohmann::json j = DescribeModel(model);
       if (*json) {
         std::cout << j.dump(2) << "\n";
       } else {

@@ -4,6 +4,7 @@
 
 #include "apps/cli_common.h"
 #include "apps/cmd_info.h"
+#include "apps/cmd_sim.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"contactplan: contact-rich manipulation planning"};
@@ -11,6 +12,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = contactplan::cli::kExitSuccess;
   contactplan::cli::RegisterInfoCommand(&app, &exit_code);
+  contactplan::cli::RegisterSimCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,6 +1,9 @@
 <!-- Planar pusher and box (contactplan benchmark scene).
      The plane of motion is world x-y; the table top is z = 0. The pusher is a vertical cylinder
-     (r 0.015 m) on slide-x / slide-y joints, hovering 5 mm above the table. The box (0.1 x 0.1 m,
+     (r 0.015 m) on slide-x / slide-y joints, hovering 5 mm above the table. Its collision
+     shape is a sphere of the same radius at the slider's mid-height: for vertical-walled sliders this
+     gives the same distances as the cylinder, by MuJoCo 2.2.2's exact sphere-box test (its general
+     convex test, used for cylinders, is only approximate with margins). The box (0.1 x 0.1 m,
      0.1 kg) rests on the table and moves on slide-x, slide-y, hinge-z joints; its planar coordinates
      equal its world (x, y, yaw) because the body frame starts at x = y = 0.
 
@@ -32,10 +35,12 @@
     <geom name="table" class="visual" type="plane" size="1 1 0.01" friction="0.5 0.005 0.0001"
           rgba="0.6 0.65 0.7 1"/>
 
-    <body name="pusher" pos="0 0 0.03" childclass="robot">
+    <body name="pusher" pos="0 0 0.025" childclass="robot">
       <joint name="pusher_x" type="slide" axis="1 0 0" range="-0.6 0.6"/>
       <joint name="pusher_y" type="slide" axis="0 1 0" range="-0.6 0.6"/>
-      <geom name="pusher" type="cylinder" size="0.015 0.025" mass="0.5"/>
+      <geom name="pusher_visual" class="visual" type="cylinder" size="0.015 0.02" mass="0.5"
+            rgba="0.3 0.3 0.35 1"/>
+      <geom name="pusher" type="sphere" size="0.015" mass="0" group="3"/>
     </body>
 
     <body name="box" pos="0 0 0.025" childclass="object">

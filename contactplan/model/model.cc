@@ -222,6 +222,83 @@ void Model::ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
   E.bottomRightCorner(nr, nr).setIdentity();
 }
 
+namespace {
+
+// Left-multiplication matrix of quaternion a = (w, x, y, z): a ⊗ b = L(a) b.
+Eigen::Matrix4d QuatLeft(const Eigen::Vector4d& a) {
+  Eigen::Matrix4d L;
+  L << a[0], -a[1], -a[2], -a[3], a[1], a[0], -a[3], a[2], a[2], a[3], a[0], -a[1], a[3], -a[2], a[1],
+      a[0];
+  return L;
+}
+
+// Right-multiplication matrix of quaternion b: a ⊗ b = R(b) a.
+Eigen::Matrix4d QuatRight(const Eigen::Vector4d& b) {
+  Eigen::Matrix4d R;
+  R << b[0], -b[1], -b[2], -b[3], b[1], b[0], b[3], -b[2], b[2], -b[3], b[0], b[1], b[3], b[2], -b[1],
+      b[0];
+  return R;
+}
+
+// δ(r) = exp(r/2) = [cos(θ/2); sin(θ/2) r/θ], θ = ‖r‖, and its Jacobian ∂δ/∂r (4×3).
+void QuatExp(const Eigen::Vector3d& r, Eigen::Vector4d* delta, Eigen::Matrix<double, 4, 3>* D) {
+  const double theta = r.norm();
+  if (theta < 1e-8) {
+    *delta << 1.0, 0.5 * r;
+    D->row(0) = -0.25 * r.transpose();
+    D->bottomRows<3>() = 0.5 * Eigen::Matrix3d::Identity();
+    return;
+  }
+  const double s = std::sin(0.5 * theta), c = std::cos(0.5 * theta);
+  const Eigen::Vector3d r_hat = r / theta;
+  *delta << c, s * r_hat;
+  D->row(0) = -0.5 * s * r_hat.transpose();
+  D->bottomRows<3>() = (s / theta) * (Eigen::Matrix3d::Identity() - r_hat * r_hat.transpose()) +
+                       0.5 * c * r_hat * r_hat.transpose();
+}
+
+}  // namespace
+
+void Model::IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
+                               const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+                               Eigen::Ref<Eigen::MatrixXd> D_q, Eigen::Ref<Eigen::MatrixXd> D_v) const {
+  D_q.setIdentity();
+  D_v.setZero();
+  for (const ObjectInfo& object : objects_) {
+    const int iq = object.q_index, iv = object.v_index;
+    if (object.kind == ObjectKind::kPlanar) {
+      D_v.block<3, 3>(iq, iv) = dt * Eigen::Matrix3d::Identity();
+      continue;
+    }
+    D_v.block<3, 3>(iq, iv) = dt * Eigen::Matrix3d::Identity();
+    const Eigen::Vector4d quat = q.segment<4>(iq + 3);
+    Eigen::Vector4d delta;
+    Eigen::Matrix<double, 4, 3> D_delta;
+    QuatExp(dt * v.segment<3>(iv + 3), &delta, &D_delta);
+    D_q.block<4, 4>(iq + 3, iq + 3) = QuatRight(delta);
+    D_v.block<4, 3>(iq + 3, iv + 3) = dt * QuatLeft(quat) * D_delta;
+  }
+  const int nr = nq_r();
+  D_v.bottomRightCorner(nr, nr) = dt * Eigen::MatrixXd::Identity(nr, nr);
+}
+
+void Model::ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                         Eigen::Ref<Eigen::MatrixXd> E_inv) const {
+  E_inv.setZero();
+  for (const ObjectInfo& object : objects_) {
+    const int iq = object.q_index, iv = object.v_index;
+    E_inv.block<3, 3>(iv, iq).setIdentity();
+    if (object.kind == ObjectKind::kFree) {
+      const double w = q[iq + 3], x = q[iq + 4], y = q[iq + 5], z = q[iq + 6];
+      Eigen::Matrix<double, 4, 3> G;
+      G << -x, -y, -z, w, -z, y, z, w, -x, -y, x, w;
+      E_inv.block<3, 4>(iv + 3, iq + 3) = 2.0 * G.transpose();
+    }
+  }
+  const int nr = nq_r();
+  E_inv.bottomRightCorner(nr, nr).setIdentity();
+}
+
 void Model::CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q,
                                const std::string& field) const {
   if (q.size() != nq()) {

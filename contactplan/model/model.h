@@ -90,6 +90,15 @@ class Model {
   // q_next = q ⊕ v dt (see header comment). q_next may alias q.
   void Integrate(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
                  double dt, Eigen::Ref<Eigen::VectorXd> q_next) const;
+  // Jacobians of q_next = q ⊕ v dt: D_q = ∂q_next/∂q (nq×nq, quaternion blocks for unit quaternions:
+  // right multiplication by exp(ω dt/2)) and D_v = ∂q_next/∂v (nq×nv, through the exponential map).
+  void IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+                          Eigen::Ref<Eigen::MatrixXd> D_q, Eigen::Ref<Eigen::MatrixXd> D_v) const;
+  // E⁺(q) (nv×nq): the left inverse of E(q) on unit quaternions (2 Gᵀ per quaternion block), so that
+  // E⁺ dq is the velocity-space tangent of a configuration change dq.
+  void ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                    Eigen::Ref<Eigen::MatrixXd> E_inv) const;
   // Normalizes the quaternion of every free object in q.
   void NormalizeQuaternions(Eigen::Ref<Eigen::VectorXd> q) const;
   // E(q) = ∂(q ⊕ v dt)/∂(v dt) at v = 0 (nq×nv): identity except ½ quat ⊗ [0; I] per free object.

@@ -154,6 +154,40 @@ TEST_F(TaskTest, IntegrateMovesQuaternionsOnTheSphereAndMatchesConfigurationJaco
   }
 }
 
+TEST_F(TaskTest, IntegrateJacobiansMatchFiniteDifferences) {
+  const auto model = Model::Load(ParseTaskFile(Write("task.yaml", kTask)));
+  Eigen::VectorXd q = model->q_start();
+  q.segment<4>(6) = Eigen::Vector4d(0.8, -0.2, 0.5, 0.1).normalized();
+  Eigen::VectorXd v(model->nv());
+  for (int i = 0; i < v.size(); ++i) v[i] = 0.3 * std::sin(1.0 + i);
+  const double dt = 0.1, eps = 1e-6;
+  Eigen::MatrixXd D_q(model->nq(), model->nq()), D_v(model->nq(), model->nv());
+  model->IntegrateJacobians(q, v, dt, D_q, D_v);
+  Eigen::VectorXd plus(model->nq()), minus(model->nq());
+  for (int j = 0; j < model->nv(); ++j) {
+    Eigen::VectorXd dv = Eigen::VectorXd::Zero(model->nv());
+    dv[j] = eps;
+    model->Integrate(q, v + dv, dt, plus);
+    model->Integrate(q, v - dv, dt, minus);
+    EXPECT_LT(((plus - minus) / (2 * eps) - D_v.col(j)).norm(), 1e-8) << "v column " << j;
+  }
+  // ∂/∂q along tangent directions q ⊕ δ e_j: D_q E e_j.
+  Eigen::MatrixXd E(model->nq(), model->nv()), E_inv(model->nv(), model->nq());
+  model->ConfigurationJacobian(q, E);
+  model->ConfigurationJacobianInverse(q, E_inv);
+  EXPECT_LT((E_inv * E - Eigen::MatrixXd::Identity(model->nv(), model->nv())).norm(), 1e-12);
+  Eigen::VectorXd q_plus(model->nq()), q_minus(model->nq());
+  for (int j = 0; j < model->nv(); ++j) {
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(model->nv());
+    e[j] = 1.0;
+    model->Integrate(q, e, eps, q_plus);
+    model->Integrate(q, e, -eps, q_minus);
+    model->Integrate(q_plus, v, dt, plus);
+    model->Integrate(q_minus, v, dt, minus);
+    EXPECT_LT(((plus - minus) / (2 * eps) - D_q * E.col(j)).norm(), 1e-8) << "q direction " << j;
+  }
+}
+
 TEST_F(TaskTest, MassMatrixIsInContactplanOrdering) {
   const auto model = Model::Load(ParseTaskFile(Write("task.yaml", kTask)));
   Data data(model);

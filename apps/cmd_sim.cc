@@ -1,0 +1,136 @@
+#include "apps/cmd_sim.h"
+
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_common.h"
+#include "contactplan/io/atomic_file.h"
+#include "contactplan/io/error.h"
+#include "contactplan/io/json_eigen.h"
+#include "contactplan/sim/cqdc.h"
+
+namespace contactplan::cli {
+namespace {
+
+struct SimArgs {
+  TaskArgs task;
+  int steps = 10;
+  std::string inputs_csv;
+  std::string q0;
+  std::string u;
+  bool derivatives = false;
+  bool json = false;
+  std::string out;
+};
+
+std::string GeomName(const mjModel* m, int geom) {
+  const char* name = mj_id2name(m, mjOBJ_GEOM, geom);
+  return name ? name : "geom#" + std::to_string(geom);
+}
+
+nlohmann::json StepJson(int k, const Eigen::VectorXd& q, const sim::CqdcSimulator& simulator,
+                        const sim::StepResult& step) {
+  const mjModel* m = simulator.model().mj();
+  nlohmann::json j;
+  j["step"] = k;
+  j["q"] = io::ToJson(q);
+  j["u"] = io::ToJson(step.u);
+  j["q_next"] = io::ToJson(step.q_next);
+  j["lambda"] = io::ToJson(step.lambda);
+  j["status"] = sim::ToString(step.status);
+  j["solver_status"] = step.solver_status;
+  j["iterations"] = step.iterations;
+  nlohmann::json contacts = nlohmann::json::array();
+  for (const contact::Contact& c : simulator.contacts()) {
+    contacts.push_back({{"geom_a", GeomName(m, c.geom_a)},
+                        {"geom_b", GeomName(m, c.geom_b)},
+                        {"phi", c.phi},
+                        {"mu", c.mu},
+                        {"p_WA", io::ToJson(c.p_WA)},
+                        {"p_WB", io::ToJson(c.p_WB)},
+                        {"n_W", io::ToJson(c.n_W)}});
+  }
+  j["contacts"] = std::move(contacts);
+  if (step.has_derivatives) {
+    j["A"] = io::MatrixToJson(step.A);
+    j["B"] = io::MatrixToJson(step.B);
+    j["dlambda_du"] = io::MatrixToJson(step.dlambda_du);
+  }
+  return j;
+}
+
+int RunSim(const SimArgs& args) {
+  const auto model = LoadTaskModel(args.task);
+  const int nr = model->nq_r();
+  Eigen::VectorXd q = args.q0.empty() ? model->q_start() : ParseVector(args.q0, "--q0", model->nq());
+  model->CheckConfiguration(q, "--q0");
+  model->NormalizeQuaternions(q);
+  std::vector<Eigen::VectorXd> inputs;
+  if (!args.inputs_csv.empty()) {
+    if (!args.u.empty()) throw io::InputError("", "--u", "give either --u or --inputs, not both");
+    inputs = ReadInputsCsv(args.inputs_csv, nr);
+  } else {
+    if (args.steps < 1) throw io::InputError("", "--steps", "expected an integer >= 1");
+    const Eigen::VectorXd u = args.u.empty() ? Eigen::VectorXd(q.tail(nr)) : ParseVector(args.u, "--u", nr);
+    inputs.assign(static_cast<size_t>(args.steps), u);
+  }
+
+  sim::CqdcSimulator simulator(model, sim::CqdcOptions::FromTask(model->task()));
+  nlohmann::json steps = nlohmann::json::array();
+  bool ok = true;
+  for (size_t k = 0; k < inputs.size(); ++k) {
+    const sim::StepResult& step = simulator.Step(q, inputs[k], args.derivatives);
+    nlohmann::json j = StepJson(static_cast<int>(k), q, simulator, step);
+    if (args.json) std::cout << j.dump() << "\n";
+    steps.push_back(std::move(j));
+    if (step.status != sim::StepStatus::kSolved) {
+      std::cerr << "contactplan: step " << k << " did not solve: " << sim::ToString(step.status)
+                << " (" << step.solver_status << ")\n";
+      ok = false;
+      break;
+    }
+    q = step.q_next;
+  }
+  if (!args.json) {
+    std::cout << "steps     " << steps.size() << " of " << inputs.size() << " (h " << model->task().sim.h
+              << " s)\nq_final   " << io::ToJson(q) << "\n";
+  }
+  if (!args.out.empty()) {
+    nlohmann::json traj;
+    traj["format"] = "contactplan.traj";
+    traj["version"] = 1;
+    traj["task"] = model->task().name;
+    traj["task_file"] = model->task().file;
+    traj["model_file"] = model->task().model_file;
+    traj["h"] = model->task().sim.h;
+    traj["mode"] = model->task().sim.mode == model::StepMode::kSmoothed ? "smoothed" : "exact";
+    nlohmann::json names = nlohmann::json::array();
+    for (int i = 0; i < model->nq(); ++i) names.push_back(model->CoordinateName(i));
+    traj["coordinates"] = std::move(names);
+    traj["success"] = ok;
+    traj["steps"] = std::move(steps);
+    io::WriteFileAtomically(args.out, traj.dump(1) + "\n");
+    if (!args.json) std::cout << "wrote     " << args.out << "\n";
+  }
+  return ok ? kExitSuccess : kExitFailure;
+}
+
+}  // namespace
+
+void RegisterSimCommand(CLI::App* app, int* exit_code) {
+  auto* command = app->add_subcommand("sim", "Roll out the quasi-dynamic contact step (CQDC)");
+  auto args = std::make_shared<SimArgs>();
+  AddTaskOptions(command, &args->task);
+  command->add_option("--steps", args->steps, "Number of steps (with --u or hold-still inputs)")
+      ->capture_default_str();
+  command->add_option("--inputs", args->inputs_csv, "CSV of commands u, one row per step");
+  command->add_option("--q0", args->q0, "Start configuration q = (q_o, q_r) (default: the task's)");
+  command->add_option("--u", args->u, "Constant command u for every step (default: hold still)");
+  command->add_flag("--derivatives", args->derivatives, "Also compute A, B and dlambda/du");
+  command->add_flag("--json", args->json, "Print one JSON object per step");
+  command->add_option("--out", args->out, "Write the trajectory (JSON) to this file");
+  command->callback([args, exit_code]() { *exit_code = RunCommand([&]() { return RunSim(*args); }); });
+}
+
+}  // namespace contactplan::cli

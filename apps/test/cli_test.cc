@@ -1,0 +1,110 @@
+// The CLI's exit-code contract: 0 success, 2 bad input with a message naming the file and field.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace {
+
+struct Run {
+  int exit_code;
+  std::string output;  // stdout and stderr together.
+};
+
+Run RunCli(const std::string& args) {
+  const std::string command = std::string(CONTACTPLAN_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return {-1, "popen failed"};
+  std::string output;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+std::string SourceDir() { return std::getenv("CONTACTPLAN_SOURCE_DIR"); }
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("contactplan_cli_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // A copy of tasks/planar_hand_ball.yaml with `from` replaced by `to`, pointing at the repo model.
+  std::string TaskWith(const std::string& from, const std::string& to) {
+    std::ifstream in(SourceDir() + "/tasks/planar_hand_ball.yaml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const size_t model = text.find("../models/");
+    EXPECT_NE(model, std::string::npos);
+    text.replace(model, 3, SourceDir() + "/");
+    if (!from.empty()) {
+      const size_t at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << "task has no '" << from << "'";
+      if (at != std::string::npos) text.replace(at, from.size(), to);
+    }
+    const std::string path = (dir_ / "task.yaml").string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  void ExpectBadInput(const std::string& args, const std::string& must_mention) {
+    const Run run = RunCli(args);
+    EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.output;
+    EXPECT_NE(run.output.find(must_mention), std::string::npos)
+        << "message does not mention '" << must_mention << "':\n"
+        << run.output;
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(CliTest, VersionAndHelpExitZero) {
+  EXPECT_EQ(RunCli("--version").exit_code, 0);
+  const Run help = RunCli("info --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("--set"), std::string::npos);
+}
+
+TEST_F(CliTest, InfoOnEveryShippedTaskSucceeds) {
+  for (const auto& entry : std::filesystem::directory_iterator(SourceDir() + "/tasks")) {
+    if (entry.path().extension() != ".yaml") continue;
+    const Run run = RunCli("info " + entry.path().string());
+    EXPECT_EQ(run.exit_code, 0) << entry.path() << "\n" << run.output;
+    EXPECT_NE(run.output.find("dofs"), std::string::npos) << run.output;
+  }
+}
+
+TEST_F(CliTest, BadInputExitsTwoNamingTheField) {
+  ExpectBadInput("info " + (dir_ / "absent.yaml").string(), "absent.yaml");
+  ExpectBadInput("info " + TaskWith("h: ", "h: -"), "sim.h");
+  ExpectBadInput("info " + TaskWith("stiffness: [", "stiffness: [-"), "robot.stiffness");
+  ExpectBadInput("info " + TaskWith("objects: [ball]", "objects: [cube]"), "objects[0]");
+  ExpectBadInput("info " + TaskWith("objects:", "objects: {\n") , "task.yaml");
+  ExpectBadInput("info " + TaskWith("", "") + " --set sim.h=.nan", "sim.h");
+  ExpectBadInput("info " + TaskWith("", "") + " --set contact.detection_distance=-1",
+                 "contact.detection_distance");
+  ExpectBadInput("info " + TaskWith("", "") + " --set start.q_r=[0]", "start.q_r");
+  ExpectBadInput("info " + TaskWith("", "") + " --set robot.joints=[nosuchjoint,a,b,c]",
+                 "nosuchjoint");
+  ExpectBadInput("info --no-such-flag", "no-such-flag");
+}
+
+TEST_F(CliTest, MalformedModelXmlExitsTwoNamingTheModelFile) {
+  const std::string xml = (dir_ / "broken.xml").string();
+  std::ofstream(xml) << "<mujoco><worldbody><geom type=\"sphere\" size=\"0.1\"></worldbody>";
+  const std::string task = (dir_ / "broken.yaml").string();
+  std::ofstream(task) << "model: broken.xml\nrobot: {joints: [j], stiffness: 1}\nobjects: [b]\n";
+  ExpectBadInput("info " + task, "broken.xml");
+}
+
+}  // namespace

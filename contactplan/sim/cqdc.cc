@@ -1,0 +1,284 @@
+#include "contactplan/sim/cqdc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "contactplan/io/error.h"
+
+namespace contactplan::sim {
+
+const char* ToString(StepStatus status) {
+  switch (status) {
+    case StepStatus::kSolved:
+      return "solved";
+    case StepStatus::kMaxIterations:
+      return "max_iterations";
+    case StepStatus::kInfeasible:
+      return "infeasible";
+    case StepStatus::kNumericalFailure:
+      return "numerical_failure";
+  }
+  return "unknown";
+}
+
+CqdcOptions CqdcOptions::FromTask(const model::TaskSpec& task) {
+  CqdcOptions options;
+  options.mode = task.sim.mode;
+  options.mass_scale = task.sim.mass_scale;
+  const ConeModel cone =
+      task.sim.cone == model::ConeModel::kPyramid ? ConeModel::kPyramid : ConeModel::kIcecream;
+  options.barrier.cone = cone;
+  options.barrier.kappa = task.sim.kappa;
+  options.exact.cone = cone;
+  return options;
+}
+
+CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model, const CqdcOptions& options)
+    : CqdcSimulator(model, std::make_shared<const contact::ContactQuery>(model), options) {}
+
+CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
+                             std::shared_ptr<const contact::ContactQuery> query,
+                             const CqdcOptions& options)
+    : model_(std::move(model)), query_(std::move(query)), options_(options), data_(model_) {
+  if (!(options_.mass_scale >= 0.0) || !std::isfinite(options_.mass_scale)) {
+    throw io::InputError(model_->task().file, "sim.mass_scale", "expected a finite number >= 0");
+  }
+  if (!(options_.barrier.kappa > 0.0) || !std::isfinite(options_.barrier.kappa)) {
+    throw io::InputError(model_->task().file, "sim.kappa", "expected a finite number > 0");
+  }
+  frozen_objects_ = options_.mass_scale == 0.0;
+  const int nv = model_->nv(), nq = model_->nq(), nr = model_->nq_r();
+  num_decision_ = frozen_objects_ ? nr : nv;
+  M_.resize(nv, nv);
+  D_q_.resize(nq, nq);
+  D_v_.resize(nq, nv);
+  E_.resize(nq, nv);
+  E_inv_.resize(nv, nq);
+  dq_ddelta_.resize(nq, nv);
+  problem_.h = model_->task().sim.h;
+  jacp_.resize(3 * static_cast<size_t>(model_->mj()->nv));
+  problem_.tangent_dim = query_->planar() ? 1 : 2;
+}
+
+void CqdcSimulator::FillContactRows(const contact::ContactSet& contacts,
+                                    Eigen::Ref<Eigen::MatrixXd> Jc) const {
+  const int rows = problem_.rows_per_contact();
+  const int offset = frozen_objects_ ? model_->nv_o() : 0;
+  for (size_t k = 0; k < used_contacts_.size(); ++k) {
+    const contact::Contact& c = contacts[used_contacts_[k]];
+    const auto J = c.J_c.middleCols(offset, num_decision_);
+    Jc.row(rows * k) = c.n_W.transpose() * J;
+    Jc.row(rows * k + 1) = c.t1_W.transpose() * J;
+    if (rows == 3) Jc.row(rows * k + 2) = c.t2_W.transpose() * J;
+  }
+}
+
+void CqdcSimulator::BuildProblem(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  const mjModel* m = model_->mj();
+  const int nv_o = model_->nv_o(), nr = model_->nq_r();
+  const double h = problem_.h;
+  data_.SetConfiguration(q);
+  data_.MassMatrix(M_);
+
+  problem_.Q.setZero(num_decision_, num_decision_);
+  problem_.tau.resize(num_decision_);
+  const Eigen::VectorXd& K = model_->K_r();
+  problem_.Q.bottomRightCorner(nr, nr).diagonal() = h * h * K;
+  problem_.tau.tail(nr) = h * K.cwiseProduct(result_.u - q.tail(nr));
+  if (!frozen_objects_ && nv_o > 0) {
+    const double max_mass = M_.topLeftCorner(nv_o, nv_o).diagonal().maxCoeff();
+    const double epsilon = h * h * K.minCoeff() / (options_.mass_scale * max_mass);
+    problem_.Q.topLeftCorner(nv_o, nv_o) = epsilon * M_.topLeftCorner(nv_o, nv_o);
+    // τ_g,o = Σ_objects m_subtree J_com(subtree)ᵀ g, restricted to the object's velocities.
+    problem_.tau.head(nv_o).setZero();
+    std::vector<mjtNum>& jacp = jacp_;
+    for (const model::ObjectInfo& object : model_->objects()) {
+      mj_jacSubtreeCom(m, const_cast<mjData*>(data_.mj()), jacp.data(), object.body_id);
+      for (int j = 0; j < object.nv; ++j) {
+        const int dof = model_->v_to_dof()[object.v_index + j];
+        double force = 0.0;
+        for (int a = 0; a < 3; ++a) force += jacp[a * m->nv + dof] * model_->gravity()[a];
+        problem_.tau[object.v_index + j] = h * object.mass * force;
+      }
+    }
+  }
+
+  query_->Compute(&data_, &contacts_, true);
+  used_contacts_.clear();
+  for (int i = 0; i < contacts_.size(); ++i) {
+    if (problem_.tangent_dim == 1 && !contacts_[i].in_plane) continue;
+    used_contacts_.push_back(i);
+  }
+  const int nc = static_cast<int>(used_contacts_.size());
+  problem_.Jc.resize(nc * problem_.rows_per_contact(), num_decision_);
+  problem_.phi.resize(nc);
+  problem_.mu.resize(nc);
+  for (int k = 0; k < nc; ++k) {
+    problem_.phi[k] = contacts_[used_contacts_[k]].phi;
+    problem_.mu[k] = contacts_[used_contacts_[k]].mu;
+  }
+  FillContactRows(contacts_, problem_.Jc);
+}
+
+bool CqdcSimulator::Solve() {
+  if (options_.mode == model::StepMode::kSmoothed) {
+    SolveBarrierStep(problem_, options_.barrier, &barrier_workspace_, &barrier_result_);
+    result_.solver_status = ToString(barrier_result_.status);
+    result_.iterations = barrier_result_.newton_iterations + barrier_result_.phase1_iterations;
+    switch (barrier_result_.status) {
+      case BarrierStatus::kConverged:
+        result_.status = StepStatus::kSolved;
+        break;
+      case BarrierStatus::kMaxIterations:
+      case BarrierStatus::kLineSearchFailed:
+        result_.status = StepStatus::kMaxIterations;
+        break;
+      case BarrierStatus::kInfeasibleStart:
+        result_.status = StepStatus::kInfeasible;
+        break;
+      case BarrierStatus::kNumericalFailure:
+        result_.status = StepStatus::kNumericalFailure;
+        break;
+    }
+    if (result_.status == StepStatus::kSolved || result_.status == StepStatus::kMaxIterations) {
+      result_.v.head(num_decision_) = barrier_result_.v;
+      result_.lambda = barrier_result_.lambda;
+    }
+    return result_.status == StepStatus::kSolved;
+  }
+  const ExactStepResult& exact = exact_solver_.Solve(problem_, options_.exact);
+  result_.solver_status = opt::ToString(exact.status);
+  result_.iterations = exact.iterations;
+  switch (exact.status) {
+    case opt::SolveStatus::kSolved:
+      result_.status = StepStatus::kSolved;
+      break;
+    case opt::SolveStatus::kMaxIterations:
+    case opt::SolveStatus::kTimeLimit:
+      result_.status = StepStatus::kMaxIterations;
+      break;
+    case opt::SolveStatus::kPrimalInfeasible:
+      result_.status = StepStatus::kInfeasible;
+      break;
+    default:
+      result_.status = StepStatus::kNumericalFailure;
+      break;
+  }
+  if (result_.status == StepStatus::kSolved || result_.status == StepStatus::kMaxIterations) {
+    result_.v.head(num_decision_) = exact.v;
+    result_.lambda = exact.lambda;
+  }
+  return result_.status == StepStatus::kSolved;
+}
+
+bool CqdcSimulator::Differentiate(const StepProblemTangent& tangent, StepDerivatives* derivatives) {
+  if (options_.mode == model::StepMode::kSmoothed) {
+    return ComputeBarrierStepDerivatives(problem_, tangent, &barrier_workspace_, derivatives);
+  }
+  return exact_solver_.Differentiate(problem_, tangent, derivatives);
+}
+
+const StepResult& CqdcSimulator::Step(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                      const Eigen::Ref<const Eigen::VectorXd>& u,
+                                      bool with_derivatives) {
+  model_->CheckConfiguration(q, "q");
+  model_->CheckCommand(u, "u");
+  const int nv = model_->nv(), nr = model_->nq_r();
+  result_.u = u;
+  model_->ClampCommand(result_.u);
+  clamped_.resize(nr);
+  for (int i = 0; i < nr; ++i) clamped_[i] = result_.u[i] != u[i];
+  result_.tangent_dim = problem_.tangent_dim;
+  result_.has_derivatives = false;
+  result_.v.setZero(nv);
+  result_.q_next = q;
+  result_.iterations = 0;
+
+  BuildProblem(q);
+  result_.lambda.resize(problem_.num_contacts() * problem_.rows_per_contact());
+  result_.lambda.setConstant(std::numeric_limits<double>::quiet_NaN());
+  const bool solved = Solve();
+  if (frozen_objects_) {
+    const Eigen::VectorXd v_r = result_.v.head(nr);
+    result_.v.setZero();
+    result_.v.tail(nr) = v_r;
+  }
+  if (result_.status == StepStatus::kSolved || result_.status == StepStatus::kMaxIterations) {
+    model_->Integrate(q, result_.v, problem_.h, result_.q_next);
+  }
+  if (!with_derivatives || !solved) return result_;
+
+  ComputeDerivatives(q);
+  return result_;
+}
+
+void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  const int nq = model_->nq(), nv = model_->nv(), nr = model_->nq_r();
+  const int nc = problem_.num_contacts();
+  const double h = problem_.h;
+  const Eigen::VectorXd& K = model_->K_r();
+  const int r0 = num_decision_ - nr;
+  model_->IntegrateJacobians(q, result_.v, h, D_q_, D_v_);
+
+  // B: parameters u (n_r); ∂τ/∂u = [0; h K_r], zero for a command clamped at its limit.
+  tangent_u_.dtau.setZero(num_decision_, nr);
+  for (int i = 0; i < nr; ++i) {
+    tangent_u_.dtau(r0 + i, i) = clamped_[i] ? 0.0 : h * K[i];
+  }
+  tangent_u_.dphi.setZero(nc, nr);
+  tangent_u_.dJc.clear();
+  if (!Differentiate(tangent_u_, &derivatives_u_)) return;
+
+  // A: parameters δ (n_v), q ⊕ δ; ∂τ/∂δ = −h K_r on the robot block, ∂φ/∂δ = nᵀ J_c.
+  tangent_q_.dtau.setZero(num_decision_, nv);
+  for (int i = 0; i < nr; ++i) tangent_q_.dtau(r0 + i, nv - nr + i) = -h * K[i];
+  tangent_q_.dphi.resize(nc, nv);
+  for (int k = 0; k < nc; ++k) {
+    const contact::Contact& c = contacts_[used_contacts_[k]];
+    tangent_q_.dphi.row(k) = c.n_W.transpose() * c.J_c;
+  }
+  tangent_q_.dJc.clear();
+  if (options_.include_dJ_dq) {
+    // ∂Jc/∂δ_j by central differences of the contact rows, with the contact set held fixed.
+    tangent_q_.dJc.assign(nv, Eigen::MatrixXd::Zero(problem_.Jc.rows(), num_decision_));
+    Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_), J_minus(problem_.Jc.rows(), num_decision_);
+    Eigen::VectorXd q_moved(nq), direction(nv);
+    const double step = options_.dJ_dq_step;
+    for (int j = 0; j < nv; ++j) {
+      direction.setZero();
+      direction[j] = 1.0;
+      bool matched = true;
+      for (int sign : {1, -1}) {
+        model_->Integrate(q, direction, sign * step, q_moved);
+        data_.SetConfiguration(q_moved);
+        query_->Compute(&data_, &perturbed_contacts_, true);
+        if (perturbed_contacts_.size() != contacts_.size()) {
+          matched = false;
+          break;
+        }
+        FillContactRows(perturbed_contacts_, sign > 0 ? J_plus : J_minus);
+      }
+      if (matched) tangent_q_.dJc[static_cast<size_t>(j)] = (J_plus - J_minus) / (2 * step);
+    }
+    data_.SetConfiguration(q);
+  }
+  if (!Differentiate(tangent_q_, &derivatives_q_)) return;
+
+  // Embed the decision-variable derivatives into v (zero object rows when frozen).
+  dv_u_full_.setZero(nv, nr);
+  dv_u_full_.bottomRows(num_decision_) = derivatives_u_.dv;
+  result_.B.noalias() = D_v_ * dv_u_full_;
+  result_.dlambda_du = derivatives_u_.dlambda;
+
+  model_->ConfigurationJacobian(q, E_);
+  model_->ConfigurationJacobianInverse(q, E_inv_);
+  dv_q_full_.setZero(nv, nv);
+  dv_q_full_.bottomRows(num_decision_) = derivatives_q_.dv;
+  dq_ddelta_.noalias() = D_q_ * E_;
+  dq_ddelta_.noalias() += D_v_ * dv_q_full_;
+  result_.A.noalias() = dq_ddelta_ * E_inv_;
+  result_.has_derivatives = true;
+}
+
+}  // namespace contactplan::sim

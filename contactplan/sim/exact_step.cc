@@ -1,0 +1,142 @@
+#include "contactplan/sim/exact_step.h"
+
+#include <limits>
+#include <vector>
+
+namespace contactplan::sim {
+namespace {
+
+// Dense matrix → sparse with every entry stored (a fixed pattern, so perturbations keep it).
+void DenseToSparse(const Eigen::MatrixXd& dense, Eigen::SparseMatrix<double>* sparse, bool upper) {
+  std::vector<Eigen::Triplet<double>> triplets;
+  triplets.reserve(static_cast<size_t>(dense.size()));
+  for (int j = 0; j < dense.cols(); ++j) {
+    for (int i = 0; i < (upper ? j + 1 : dense.rows()); ++i) triplets.emplace_back(i, j, dense(i, j));
+  }
+  sparse->resize(dense.rows(), dense.cols());
+  sparse->setFromTriplets(triplets.begin(), triplets.end());
+}
+
+// λ from the conic dual y (see header).
+void DualToLambda(const StepProblem& problem, ConeModel cone, const Eigen::VectorXd& y,
+                  Eigen::Ref<Eigen::VectorXd> lambda) {
+  if (cone == ConeModel::kIcecream) {
+    lambda = y;
+    return;
+  }
+  const int nd = problem.num_pyramid_edges(), rows = problem.rows_per_contact();
+  for (int i = 0; i < problem.num_contacts(); ++i) {
+    auto lambda_i = lambda.segment(rows * i, rows);
+    lambda_i.setZero();
+    for (int j = 0; j < nd; ++j) {
+      const double beta = y[nd * i + j];
+      const double sign = (j % 2 == 0) ? 1.0 : -1.0;
+      lambda_i[0] += problem.mu[i] * beta;
+      lambda_i[1 + j / 2] += problem.mu[i] * beta * sign;
+    }
+  }
+}
+
+}  // namespace
+
+void ExactStepSolver::Assemble(const StepProblem& problem, ConeModel cone) {
+  if (cone == ConeModel::kIcecream) {
+    BuildIcecreamCones(problem, &constraint_, &rhs_);
+  } else {
+    BuildPyramidRows(problem, &constraint_, &rhs_);
+  }
+  const int rows = static_cast<int>(constraint_.rows());
+  const int n = problem.num_velocities();
+  DenseToSparse(problem.Q, &conic_.P, true);
+  conic_.c = -problem.tau;
+  DenseToSparse(cone == ConeModel::kIcecream ? Eigen::MatrixXd(-constraint_) : constraint_, &conic_.A,
+                false);
+  conic_.b = rhs_;
+  conic_.cones = opt::ConeSpec();
+  if (cone == ConeModel::kIcecream) {
+    conic_.cones.second_order.assign(problem.num_contacts(), problem.rows_per_contact());
+  } else {
+    conic_.cones.nonnegative = rows;
+  }
+  cone_ = cone;
+  setup_rows_ = rows;
+  setup_cols_ = n;
+}
+
+const ExactStepResult& ExactStepSolver::Solve(const StepProblem& problem,
+                                              const ExactStepOptions& options) {
+  ValidateStepProblem(problem);
+  const bool same_structure = setup_ && options.cone == cone_ &&
+                              problem.num_velocities() == setup_cols_ &&
+                              problem.num_contacts() * (options.cone == ConeModel::kIcecream
+                                                            ? problem.rows_per_contact()
+                                                            : problem.num_pyramid_edges()) ==
+                                  setup_rows_;
+  Assemble(problem, options.cone);
+  if (same_structure) {
+    solver_.UpdateData(conic_);
+  } else {
+    solver_.Setup(conic_, options.conic);
+    setup_ = true;
+  }
+  const opt::SolveResult& solved = solver_.Solve();
+  result_.status = solved.status;
+  result_.iterations = solved.iterations;
+  result_.v = solved.x;
+  result_.lambda.resize(problem.num_contacts() * problem.rows_per_contact());
+  if (solved.status == opt::SolveStatus::kPrimalInfeasible) {
+    result_.lambda.setConstant(std::numeric_limits<double>::quiet_NaN());
+  } else {
+    DualToLambda(problem, options.cone, solved.y, result_.lambda);
+  }
+  return result_;
+}
+
+bool ExactStepSolver::Differentiate(const StepProblem& problem, const StepProblemTangent& tangent,
+                                    StepDerivatives* derivatives) {
+  if (!setup_ || result_.status != opt::SolveStatus::kSolved) return false;
+  const int k = static_cast<int>(tangent.dtau.cols());
+  const int n = problem.num_velocities();
+  const int rows = problem.rows_per_contact();
+  const int nd = problem.num_pyramid_edges();
+  derivatives->dv.resize(n, k);
+  derivatives->dlambda.resize(problem.num_contacts() * rows, k);
+  opt::ConicDerivative perturbation;
+  perturbation.dP.resize(n, n);
+  perturbation.dP.setZero();
+  perturbation.db.resize(conic_.b.size());
+  Eigen::MatrixXd dconstraint;
+  for (int c = 0; c < k; ++c) {
+    perturbation.dc = -tangent.dtau.col(c);
+    for (int i = 0; i < problem.num_contacts(); ++i) {
+      const double dphi = tangent.dphi(i, c);
+      if (cone_ == ConeModel::kIcecream) {
+        perturbation.db.segment(rows * i, rows).setZero();
+        perturbation.db[rows * i] = dphi / (problem.mu[i] * problem.h);
+      } else {
+        perturbation.db.segment(nd * i, nd).setConstant(dphi / problem.h);
+      }
+    }
+    if (tangent.dJc.empty()) {
+      perturbation.dA = conic_.A * 0.0;
+    } else {
+      StepProblem moved = problem;
+      moved.Jc = tangent.dJc[static_cast<size_t>(c)];
+      moved.phi.setZero();
+      Eigen::VectorXd unused;
+      if (cone_ == ConeModel::kIcecream) {
+        BuildIcecreamCones(moved, &dconstraint, &unused);
+        dconstraint = -dconstraint;
+      } else {
+        BuildPyramidRows(moved, &dconstraint, &unused);
+      }
+      DenseToSparse(dconstraint, &perturbation.dA, false);
+    }
+    const opt::ConicSolutionDerivative d = solver_.Derivative(perturbation);
+    derivatives->dv.col(c) = d.dx;
+    DualToLambda(problem, cone_, d.dy, derivatives->dlambda.col(c));
+  }
+  return true;
+}
+
+}  // namespace contactplan::sim

@@ -1,0 +1,112 @@
+#include "contactplan/sim/mujoco_plant.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "contactplan/io/error.h"
+
+namespace contactplan::sim {
+
+const char* ToString(PlantStatus status) {
+  switch (status) {
+    case PlantStatus::kOk:
+      return "ok";
+    case PlantStatus::kDiverged:
+      return "diverged";
+    case PlantStatus::kTimeLimit:
+      return "time_limit";
+  }
+  return "unknown";
+}
+
+MujocoPlant::MujocoPlant(std::shared_ptr<const model::Model> model, const PlantOptions& options)
+    : model_(std::move(model)), options_(options) {
+  m_ = mj_copyModel(nullptr, model_->mj());
+  if (m_ == nullptr) throw std::runtime_error("MuJoCo could not copy the model");
+  if (options_.timestep > 0.0) m_->opt.timestep = options_.timestep;
+  for (int i = 0; i < 3; ++i) m_->opt.gravity[i] = model_->gravity()[i];
+  const auto& joints = model_->robot_joints();
+  for (size_t k = 0; k < joints.size(); ++k) {
+    int found = -1;
+    for (int a = 0; a < m_->nu; ++a) {
+      const bool on_joint = m_->actuator_trntype[a] == mjTRN_JOINT && m_->actuator_trnid[2 * a] == joints[k].joint_id;
+      // A position servo: force = kp·ctrl − kp·q (− kv·q̇): gain fixed, bias affine in q.
+      const bool position = m_->actuator_gaintype[a] == mjGAIN_FIXED && m_->actuator_biastype[a] == mjBIAS_AFFINE &&
+                            m_->actuator_biasprm[a * mjNBIAS + 1] < 0.0;
+      if (on_joint && position) found = a;
+    }
+    if (found < 0) {
+      mj_deleteModel(m_);
+      m_ = nullptr;
+      throw io::InputError(model_->task().file, "robot.joints[" + std::to_string(k) + "]",
+                           "joint '" + joints[k].name + "' has no <position> actuator in the model");
+    }
+    m_->actuator_gainprm[found * mjNGAIN] = joints[k].stiffness;
+    m_->actuator_biasprm[found * mjNBIAS + 1] = -joints[k].stiffness;
+    m_->actuator_ctrllimited[found] = 0;
+    m_->actuator_forcelimited[found] = 0;
+    actuator_.push_back(found);
+  }
+  d_ = mj_makeData(m_);
+  substeps_ = std::max(1, static_cast<int>(std::lround(model_->task().sim.h / m_->opt.timestep)));
+}
+
+MujocoPlant::~MujocoPlant() {
+  if (d_ != nullptr) mj_deleteData(d_);
+  if (m_ != nullptr) mj_deleteModel(m_);
+}
+
+PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u) {
+  model_->CheckConfiguration(q0, "q0");
+  for (size_t k = 0; k < u.size(); ++k) model_->CheckCommand(u[k], "u[" + std::to_string(k) + "]");
+  const auto start = std::chrono::steady_clock::now();
+  const int nr = model_->nq_r();
+  PlantResult result;
+  mj_resetData(m_, d_);
+  Eigen::VectorXd q = q0;
+  model_->NormalizeQuaternions(q);
+  model_->ToQpos(q, d_->qpos);
+  mj_forward(m_, d_);
+  result.q.push_back(q);
+
+  Eigen::VectorXd u_prev = q0.tail(nr);
+  auto step_to = [&](const Eigen::VectorXd& u_next, int substeps, bool ramp) {
+    for (int s = 1; s <= substeps; ++s) {
+      const double alpha = ramp ? static_cast<double>(s) / substeps : 1.0;
+      for (int i = 0; i < nr; ++i) d_->ctrl[actuator_[i]] = (1 - alpha) * u_prev[i] + alpha * u_next[i];
+      mj_step(m_, d_);
+      ++result.mujoco_steps;
+    }
+    for (int i = 0; i < m_->nq; ++i) {
+      if (!std::isfinite(d_->qpos[i])) return false;
+    }
+    return true;
+  };
+  const int settle = static_cast<int>(std::lround(options_.settle_time / m_->opt.timestep));
+  for (size_t k = 0; k < u.size(); ++k) {
+    if (!step_to(u[k], substeps_, true)) {
+      result.status = PlantStatus::kDiverged;
+      break;
+    }
+    model_->FromQpos(d_->qpos, q);
+    result.q.push_back(q);
+    u_prev = u[k];
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (elapsed > options_.max_wall_time_s) {
+      result.status = PlantStatus::kTimeLimit;
+      break;
+    }
+  }
+  if (result.status == PlantStatus::kOk && settle > 0) {
+    if (step_to(u_prev, settle, false)) {
+      model_->FromQpos(d_->qpos, q);
+      result.q.push_back(q);
+    } else {
+      result.status = PlantStatus::kDiverged;
+    }
+  }
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace contactplan::sim

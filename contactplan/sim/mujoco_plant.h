@@ -1,0 +1,62 @@
+// contactplan/sim/mujoco_plant.h
+//
+// The "truth" plant: executes a sequence of robot joint commands u_0 … u_{T−1} (one per CQDC step h)
+// in MuJoCo's second-order dynamics. Robot joints are driven by their MJCF <position> actuators with
+// the gain set to the task's stiffness, kp = K_r (bias −K_r q, the MJCF's kv kept), so that the
+// plant and the CQDC model share the controller. Within step k the actuator reference moves linearly
+// from u_{k−1} to u_k over the MuJoCo substeps (u_{−1} = q_r(0)), then holds; the state starts at rest
+// at q_0. The result samples q at every step boundary t = k h.
+#pragma once
+
+#include <mujoco/mujoco.h>
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contactplan/model/model.h"
+
+namespace contactplan::sim {
+
+struct PlantOptions {
+  double timestep = 0.0;        // MuJoCo step [s]; 0 keeps the MJCF's <option timestep>.
+  double settle_time = 0.0;     // Extra time holding the last command before the final sample [s].
+  double max_wall_time_s = 60.0;  // Time limit for one execution.
+};
+
+enum class PlantStatus { kOk, kDiverged, kTimeLimit };
+const char* ToString(PlantStatus status);
+
+struct PlantResult {
+  PlantStatus status = PlantStatus::kOk;
+  std::vector<Eigen::VectorXd> q;  // q at t = k h, k = 0 … T (plus the settled state when asked).
+  int mujoco_steps = 0;
+  double wall_time_s = 0.0;
+};
+
+class MujocoPlant {
+ public:
+  // Copies the model's mjModel and sets kp = K_r on each robot joint's position actuator; throws
+  // io::InputError(task file, "robot.joints[i]") when a robot joint has no position actuator.
+  MujocoPlant(std::shared_ptr<const model::Model> model, const PlantOptions& options = {});
+  ~MujocoPlant();
+  MujocoPlant(const MujocoPlant&) = delete;
+  MujocoPlant& operator=(const MujocoPlant&) = delete;
+
+  // Executes `u` (each of length nq_r) from q0 at rest; inputs are checked (exit-2 errors).
+  PlantResult Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u);
+
+  const mjModel* mj() const { return m_; }
+  int substeps() const { return substeps_; }
+
+ private:
+  std::shared_ptr<const model::Model> model_;
+  PlantOptions options_;
+  mjModel* m_ = nullptr;
+  mjData* d_ = nullptr;
+  std::vector<int> actuator_;  // Actuator of each robot joint.
+  int substeps_ = 1;
+};
+
+}  // namespace contactplan::sim

@@ -1,0 +1,267 @@
+// The CQDC step on the benchmark scenes, against independent references: central finite
+// differences of re-solved steps, the weight of a resting object, the exact step as κ → ∞, the
+// pyramid where it is exact, and MuJoCo's second-order dynamics.
+#include "contactplan/sim/cqdc.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "contactplan/io/error.h"
+#include "contactplan/model/model.h"
+#include "contactplan/sim/mujoco_plant.h"
+
+namespace contactplan::sim {
+namespace {
+
+std::shared_ptr<const model::Model> LoadTask(const std::string& name,
+                                             const std::vector<std::string>& overrides = {}) {
+  const std::string path = std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + name + ".yaml";
+  return model::Model::Load(model::ParseTaskFile(path, overrides));
+}
+
+const std::vector<std::string> kTasks = {"planar_pusher_box",   "planar_pusher_sugar_box",
+                                         "planar_pusher_tee",   "planar_hand_ball",
+                                         "allegro_hand_ball",   "iiwa_bimanual_planar",
+                                         "iiwa_box"};
+
+// A command that presses the robot into its contacts: u = q_r + offset toward the objects.
+Eigen::VectorXd PressingCommand(const model::Model& model, double offset) {
+  Eigen::VectorXd u = model.u_start();
+  for (int i = 0; i < u.size(); ++i) u[i] += offset * ((i % 2 == 0) ? 1.0 : -1.0);
+  model.ClampCommand(u);
+  return u;
+}
+
+double RelativeError(const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& reference) {
+  return (analytic - reference).norm() / std::max(1e-6, reference.norm());
+}
+
+class CqdcDerivatives : public ::testing::TestWithParam<std::string> {};
+
+// B, ∂λ/∂u and A (with ∂J/∂q) against central differences at κ = 100 on every scene.
+TEST_P(CqdcDerivatives, SmoothedDerivativesMatchCentralDifferences) {
+  const auto model = LoadTask(GetParam(), {"sim.mode=smoothed", "sim.kappa=100"});
+  CqdcOptions options = CqdcOptions::FromTask(model->task());
+  options.include_dJ_dq = true;
+  options.barrier.newton_decrement_tol = 1e-14;
+  CqdcSimulator simulator(model, options);
+  const Eigen::VectorXd q = model->q_start();
+  const Eigen::VectorXd u = PressingCommand(*model, 0.02);
+  const StepResult step = simulator.Step(q, u, true);
+  ASSERT_EQ(step.status, StepStatus::kSolved) << step.solver_status;
+  ASSERT_TRUE(step.has_derivatives);
+  const int nc = simulator.problem().num_contacts();
+  const int nq = model->nq(), nv = model->nv(), nr = model->nq_r();
+  const double eps = 1e-6;
+
+  Eigen::MatrixXd B_fd(nq, nr), dlambda_fd(step.lambda.size(), nr);
+  for (int j = 0; j < nr; ++j) {
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(nr);
+    du[j] = eps;
+    const StepResult plus = simulator.Step(q, u + du);
+    ASSERT_EQ(simulator.problem().num_contacts(), nc);
+    const StepResult minus = simulator.Step(q, u - du);
+    B_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+    dlambda_fd.col(j) = (plus.lambda - minus.lambda) / (2 * eps);
+  }
+  EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << "B\n" << step.B << "\nfd\n" << B_fd;
+  if (nc > 0) {
+    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4)
+        << "dlambda_du\n" << step.dlambda_du << "\nfd\n" << dlambda_fd;
+  }
+
+  Eigen::MatrixXd E(nq, nv);
+  model->ConfigurationJacobian(q, E);
+  Eigen::MatrixXd AE_fd(nq, nv);
+  Eigen::VectorXd q_plus(nq), q_minus(nq);
+  for (int j = 0; j < nv; ++j) {
+    Eigen::VectorXd direction = Eigen::VectorXd::Zero(nv);
+    direction[j] = 1.0;
+    model->Integrate(q, direction, eps, q_plus);
+    model->Integrate(q, direction, -eps, q_minus);
+    const StepResult plus = simulator.Step(q_plus, u);
+    ASSERT_EQ(simulator.problem().num_contacts(), nc);
+    const StepResult minus = simulator.Step(q_minus, u);
+    AE_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+  }
+  EXPECT_LT(RelativeError(step.A * E, AE_fd), 1e-4) << "A E\n" << step.A * E << "\nfd\n" << AE_fd;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, CqdcDerivatives, ::testing::ValuesIn(kTasks));
+
+// Away from contact switches the exact SOCP step is smooth: B against central differences.
+TEST(CqdcExact, ExactDerivativeOfPushMatchesCentralDifferences) {
+  const auto model = LoadTask("planar_pusher_box", {"sim.mode=exact", "sim.cone=icecream"});
+  CqdcOptions options = CqdcOptions::FromTask(model->task());
+  options.exact.conic.tol_gap_abs = 1e-12;
+  options.exact.conic.tol_gap_rel = 1e-12;
+  options.exact.conic.tol_feas = 1e-12;
+  CqdcSimulator simulator(model, options);
+  const Eigen::VectorXd q = model->q_start();
+  Eigen::VectorXd u = model->u_start();
+  u[0] += 0.05;  // Push into the box: a sliding-free push along x.
+  u[1] += 0.01;
+  const StepResult step = simulator.Step(q, u, true);
+  ASSERT_EQ(step.status, StepStatus::kSolved) << step.solver_status;
+  ASSERT_GT(simulator.problem().num_contacts(), 0);
+  const double eps = 1e-6;
+  Eigen::MatrixXd B_fd(model->nq(), model->nq_r());
+  for (int j = 0; j < model->nq_r(); ++j) {
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(model->nq_r());
+    du[j] = eps;
+    B_fd.col(j) = (simulator.Step(q, u + du).q_next - simulator.Step(q, u - du).q_next) / (2 * eps);
+  }
+  EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << "B\n" << step.B << "\nfd\n" << B_fd;
+}
+
+// A box resting on the table: the exact normal impulses sum to m g h, and the smoothed step
+// approaches the exact one monotonically as κ grows.
+TEST(CqdcResting, ContactImpulseBalancesWeightAndSmoothedConvergesToExact) {
+  const std::vector<std::string> exact_overrides = {"sim.mode=exact", "sim.cone=icecream"};
+  const auto model = LoadTask("iiwa_box", exact_overrides);
+  CqdcSimulator exact(model, CqdcOptions::FromTask(model->task()));
+  const Eigen::VectorXd q = model->q_start();
+  const Eigen::VectorXd u = model->u_start();
+  const StepResult rest = exact.Step(q, u);
+  ASSERT_EQ(rest.status, StepStatus::kSolved) << rest.solver_status;
+  const model::ObjectInfo& box = model->objects().front();
+  double normal_impulse_z = 0.0;
+  int table_contacts = 0;
+  for (int k = 0; k < exact.problem().num_contacts(); ++k) {
+    const contact::Contact& c = exact.contacts()[k];
+    if (c.category != contact::PairCategory::kObjectEnvironment) continue;
+    ++table_contacts;
+    const double f_n = rest.lambda[3 * k] / c.mu;
+    normal_impulse_z += f_n * c.n_W.z() + rest.lambda[3 * k + 1] * c.t1_W.z() +
+                        rest.lambda[3 * k + 2] * c.t2_W.z();
+  }
+  ASSERT_GT(table_contacts, 0);
+  const double h = model->task().sim.h;
+  const double weight_impulse = box.mass * -model->gravity().z() * h;
+  EXPECT_NEAR(normal_impulse_z, weight_impulse, 1e-6 * weight_impulse);
+  EXPECT_LT((rest.q_next - q).head(3).norm(), 1e-6);
+
+  double previous = std::numeric_limits<double>::infinity();
+  for (double kappa : {1e1, 1e2, 1e3, 1e4, 1e5}) {
+    const auto smoothed_model =
+        LoadTask("iiwa_box", {"sim.mode=smoothed", "sim.cone=icecream", "sim.kappa=" + std::to_string(kappa)});
+    CqdcSimulator smoothed(smoothed_model, CqdcOptions::FromTask(smoothed_model->task()));
+    const StepResult step = smoothed.Step(q, u);
+    ASSERT_EQ(step.status, StepStatus::kSolved) << kappa << " " << step.solver_status;
+    const double difference = (step.q_next - rest.q_next).norm();
+    EXPECT_LT(difference, previous) << "kappa " << kappa;
+    previous = difference;
+  }
+  EXPECT_LT(previous, 1e-4);
+}
+
+// In the plane one tangent makes the pyramid exact: both forms give the same step, exact and
+// smoothed.
+TEST(CqdcPlanar, PyramidAndIcecreamAgreeInThePlane) {
+  for (const std::string mode : {"exact", "smoothed"}) {
+    const auto icecream = LoadTask("planar_hand_ball", {"sim.mode=" + mode, "sim.cone=icecream"});
+    const auto pyramid = LoadTask("planar_hand_ball", {"sim.mode=" + mode, "sim.cone=pyramid"});
+    CqdcSimulator a(icecream, CqdcOptions::FromTask(icecream->task()));
+    CqdcSimulator b(pyramid, CqdcOptions::FromTask(pyramid->task()));
+    const Eigen::VectorXd q = icecream->q_start();
+    const Eigen::VectorXd u = PressingCommand(*icecream, 0.05);
+    const StepResult sa = a.Step(q, u);
+    const StepResult sb = b.Step(q, u);
+    ASSERT_EQ(sa.status, StepStatus::kSolved) << mode;
+    ASSERT_EQ(sb.status, StepStatus::kSolved) << mode;
+    ASSERT_GT(sa.lambda.size(), 0);
+    EXPECT_LT((sa.q_next - sb.q_next).norm(), 1e-6) << mode;
+    EXPECT_LT((sa.lambda - sb.lambda).norm(), 1e-6 * std::max(1.0, sa.lambda.norm())) << mode;
+  }
+}
+
+// Frozen objects (mass_scale = 0) do not move however hard they are pushed.
+TEST(CqdcFrozen, MassScaleZeroFreezesObjects) {
+  const auto model = LoadTask("planar_pusher_box", {"sim.mass_scale=0"});
+  CqdcSimulator simulator(model, CqdcOptions::FromTask(model->task()));
+  Eigen::VectorXd u = model->u_start();
+  u[0] += 0.1;
+  const StepResult step = simulator.Step(model->q_start(), u);
+  ASSERT_EQ(step.status, StepStatus::kSolved);
+  EXPECT_EQ((step.q_next - model->q_start()).head(model->nq_o()).norm(), 0.0);
+  EXPECT_GT(step.q_next[model->nq_o()] - model->q_start()[model->nq_o()], 0.0);
+}
+
+// Out of contact the robot reaches its command in one step (Q_r = h² K_r, τ_r = h K_r (u − q_r)).
+TEST(CqdcFreeMotion, RobotReachesItsCommandOutOfContact) {
+  const auto model = LoadTask("planar_pusher_box");
+  CqdcSimulator simulator(model, CqdcOptions::FromTask(model->task()));
+  Eigen::VectorXd u = model->u_start();
+  u[0] -= 0.1;  // Away from the box.
+  const StepResult step = simulator.Step(model->q_start(), u);
+  ASSERT_EQ(step.status, StepStatus::kSolved);
+  EXPECT_LT((step.q_next.tail(model->nq_r()) - u).norm(), 1e-6);
+}
+
+// A slow push of the box: the CQDC trajectory tracks MuJoCo's second-order one.
+TEST(CqdcVsMujoco, SlowPushTracksSecondOrderDynamics) {
+  const auto model = LoadTask("planar_pusher_box", {"sim.mode=exact", "sim.cone=pyramid"});
+  CqdcSimulator simulator(model, CqdcOptions::FromTask(model->task()));
+  MujocoPlant plant(model);
+  const int steps = 20;
+  std::vector<Eigen::VectorXd> inputs;
+  Eigen::VectorXd u = model->u_start();
+  for (int k = 0; k < steps; ++k) {
+    u[0] += 0.01;  // 1 cm per step of 0.1 s: 0.2 m in 2 s.
+    inputs.push_back(u);
+  }
+  Eigen::VectorXd q = model->q_start();
+  std::vector<Eigen::VectorXd> cqdc = {q};
+  for (const Eigen::VectorXd& uk : inputs) {
+    const StepResult step = simulator.Step(q, uk);
+    ASSERT_EQ(step.status, StepStatus::kSolved);
+    q = step.q_next;
+    cqdc.push_back(q);
+  }
+  const PlantResult executed = plant.Execute(model->q_start(), inputs);
+  ASSERT_EQ(executed.status, PlantStatus::kOk);
+  ASSERT_EQ(executed.q.size(), cqdc.size());
+  // Integral of the box position error over the push, and the displacement both produce.
+  double integral = 0.0;
+  for (size_t k = 0; k < cqdc.size(); ++k) {
+    integral += (cqdc[k].head(2) - executed.q[k].head(2)).norm() * model->task().sim.h;
+  }
+  const double cqdc_travel = cqdc.back()[0] - cqdc.front()[0];
+  const double mujoco_travel = executed.q.back()[0] - executed.q.front()[0];
+  EXPECT_GT(cqdc_travel, 0.1);
+  EXPECT_GT(mujoco_travel, 0.1);
+  EXPECT_LT(integral, 0.01) << "integral position error [m s] over 2 s";
+}
+
+TEST(CqdcInput, WrongLengthsAndNonFiniteValuesAreInputErrors) {
+  const auto model = LoadTask("planar_hand_ball");
+  CqdcSimulator simulator(model, CqdcOptions::FromTask(model->task()));
+  const Eigen::VectorXd q = model->q_start();
+  const Eigen::VectorXd u = model->u_start();
+  EXPECT_THROW(simulator.Step(q.head(q.size() - 1), u), io::InputError);
+  EXPECT_THROW(simulator.Step(q, u.head(u.size() - 1)), io::InputError);
+  Eigen::VectorXd bad = u;
+  bad[0] = std::nan("");
+  EXPECT_THROW(simulator.Step(q, bad), io::InputError);
+  CqdcOptions options = CqdcOptions::FromTask(model->task());
+  options.barrier.kappa = 0.0;
+  EXPECT_THROW(CqdcSimulator(model, options), io::InputError);
+}
+
+// A capped Newton solve reports its status instead of returning a silent wrong step.
+TEST(CqdcStatus, IterationCapIsReportedNotHidden) {
+  const auto model = LoadTask("allegro_hand_ball");
+  CqdcOptions options = CqdcOptions::FromTask(model->task());
+  options.barrier.max_newton_iterations = 1;
+  options.barrier.kappa_continuation = false;
+  CqdcSimulator simulator(model, options);
+  const StepResult step = simulator.Step(model->q_start(), PressingCommand(*model, 0.05), true);
+  EXPECT_NE(step.status, StepStatus::kSolved);
+  EXPECT_FALSE(step.has_derivatives);
+}
+
+}  // namespace
+}  // namespace contactplan::sim

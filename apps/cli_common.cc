@@ -67,7 +67,8 @@ std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns)
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
-    if (line.find_first_not_of(" \t\r") == std::string::npos || line[line.find_first_not_of(" \t")] == '#') {
+    if (line.find_first_not_of(" \t\r") == std::string::npos ||
+        line[line.find_first_not_of(" \t")] == '#') {
       continue;
     }
     std::vector<double> values;

@@ -34,8 +34,8 @@ std::shared_ptr<const model::Model> LoadTaskModel(const TaskArgs& args);
 // token that is not a finite number or, when expected_size ≥ 0, for the wrong count.
 Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size);
 
-// Reads a CSV of commands, one row of `columns` numbers per step ('#' starts a comment line; a first
-// line that is not numeric is a header). Throws io::InputError(path, "inputs", …, line).
+// Reads a CSV of commands, one row of `columns` numbers per step ('#' starts a comment line; a
+// first line that is not numeric is a header). Throws io::InputError(path, "inputs", …, line).
 std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns);
 
 // Runs `body`, mapping io::InputError to a message on stderr and exit 2, and any other exception

@@ -70,8 +70,8 @@ void PrintText(const nlohmann::json& j) {
             << "dofs      nq " << j["nq"] << " nv " << j["nv"] << " (objects nq " << j["nq_o"]
             << " nv " << j["nv_o"] << ", robot " << j["nq_r"] << ")\n";
   for (const auto& o : j["objects"]) {
-    std::cout << "object    " << o["body"].get<std::string>() << " (" << o["kind"].get<std::string>()
-              << ", mass " << o["mass"] << " kg)\n";
+    std::cout << "object    " << o["body"].get<std::string>() << " ("
+              << o["kind"].get<std::string>() << ", mass " << o["mass"] << " kg)\n";
   }
   for (const auto& r : j["robot_joints"]) {
     std::cout << "joint     " << r["name"].get<std::string>() << " K " << r["stiffness"];
@@ -84,15 +84,16 @@ void PrintText(const nlohmann::json& j) {
             << " m (" << j["candidate_pairs"] << " candidate pairs)\n";
   for (const auto& c : j["contacts"]) {
     std::cout << "  " << c["geom_a"].get<std::string>() << " - " << c["geom_b"].get<std::string>()
-              << "  phi " << c["phi"] << "  mu " << c["mu"] << "  (" << c["category"].get<std::string>()
-              << ")\n";
+              << "  phi " << c["phi"] << "  mu " << c["mu"] << "  ("
+              << c["category"].get<std::string>() << ")\n";
   }
 }
 
 }  // namespace
 
 void RegisterInfoCommand(CLI::App* app, int* exit_code) {
-  auto* command = app->add_subcommand("info", "Print degrees of freedom, bodies and start contacts");
+  auto* command =
+      app->add_subcommand("info", "Print degrees of freedom, bodies and start contacts");
   auto args = std::make_shared<TaskArgs>();
   auto json = std::make_shared<bool>(false);
   AddTaskOptions(command, args.get());

@@ -63,7 +63,8 @@ nlohmann::json StepJson(int k, const Eigen::VectorXd& q, const sim::CqdcSimulato
 int RunSim(const SimArgs& args) {
   const auto model = LoadTaskModel(args.task);
   const int nr = model->nq_r();
-  Eigen::VectorXd q = args.q0.empty() ? model->q_start() : ParseVector(args.q0, "--q0", model->nq());
+  Eigen::VectorXd q =
+      args.q0.empty() ? model->q_start() : ParseVector(args.q0, "--q0", model->nq());
   model->CheckConfiguration(q, "--q0");
   model->NormalizeQuaternions(q);
   std::vector<Eigen::VectorXd> inputs;
@@ -72,7 +73,8 @@ int RunSim(const SimArgs& args) {
     inputs = ReadInputsCsv(args.inputs_csv, nr);
   } else {
     if (args.steps < 1) throw io::InputError("", "--steps", "expected an integer >= 1");
-    const Eigen::VectorXd u = args.u.empty() ? Eigen::VectorXd(q.tail(nr)) : ParseVector(args.u, "--u", nr);
+    const Eigen::VectorXd u =
+        args.u.empty() ? Eigen::VectorXd(q.tail(nr)) : ParseVector(args.u, "--u", nr);
     inputs.assign(static_cast<size_t>(args.steps), u);
   }
 
@@ -93,8 +95,8 @@ int RunSim(const SimArgs& args) {
     q = step.q_next;
   }
   if (!args.json) {
-    std::cout << "steps     " << steps.size() << " of " << inputs.size() << " (h " << model->task().sim.h
-              << " s)\nq_final   " << io::ToJson(q) << "\n";
+    std::cout << "steps     " << steps.size() << " of " << inputs.size() << " (h "
+              << model->task().sim.h << " s)\nq_final   " << io::ToJson(q) << "\n";
   }
   if (!args.out.empty()) {
     nlohmann::json traj;
@@ -130,7 +132,8 @@ void RegisterSimCommand(CLI::App* app, int* exit_code) {
   command->add_flag("--derivatives", args->derivatives, "Also compute A, B and dlambda/du");
   command->add_flag("--json", args->json, "Print one JSON object per step");
   command->add_option("--out", args->out, "Write the trajectory (JSON) to this file");
-  command->callback([args, exit_code]() { *exit_code = RunCommand([&]() { return RunSim(*args); }); });
+  command->callback(
+      [args, exit_code]() { *exit_code = RunCommand([&]() { return RunSim(*args); }); });
 }
 
 }  // namespace contactplan::cli

@@ -89,7 +89,7 @@ TEST_F(CliTest, BadInputExitsTwoNamingTheField) {
   ExpectBadInput("info " + TaskWith("h: ", "h: -"), "sim.h");
   ExpectBadInput("info " + TaskWith("stiffness: [", "stiffness: [-"), "robot.stiffness");
   ExpectBadInput("info " + TaskWith("objects: [ball]", "objects: [cube]"), "objects[0]");
-  ExpectBadInput("info " + TaskWith("objects:", "objects: {\n") , "task.yaml");
+  ExpectBadInput("info " + TaskWith("objects:", "objects: {\n"), "task.yaml");
   ExpectBadInput("info " + TaskWith("", "") + " --set sim.h=.nan", "sim.h");
   ExpectBadInput("info " + TaskWith("", "") + " --set contact.detection_distance=-1",
                  "contact.detection_distance");
@@ -97,6 +97,36 @@ TEST_F(CliTest, BadInputExitsTwoNamingTheField) {
   ExpectBadInput("info " + TaskWith("", "") + " --set robot.joints=[nosuchjoint,a,b,c]",
                  "nosuchjoint");
   ExpectBadInput("info --no-such-flag", "no-such-flag");
+}
+
+TEST_F(CliTest, SimWritesATrajectoryWhoseStepsChainAndRejectsBadVectors) {
+  const std::string task = TaskWith("", "");
+  const std::string out = (dir_ / "traj.json").string();
+  const Run run = RunCli("sim " + task + " --steps 3 --derivatives --json --out " + out);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  // One JSON object per step on stdout, each with its state, command, impulses and derivatives.
+  int objects = 0;
+  for (size_t at = run.output.find("{\"A\""); at != std::string::npos;
+       at = run.output.find("{\"A\"", at + 1)) {
+    ++objects;
+  }
+  EXPECT_EQ(objects, 3) << run.output;
+  for (const char* key :
+       {"\"q\"", "\"u\"", "\"q_next\"", "\"lambda\"", "\"status\"", "\"B\"", "\"dlambda_du\""}) {
+    EXPECT_NE(run.output.find(key), std::string::npos) << key;
+  }
+  EXPECT_TRUE(std::filesystem::exists(out));
+
+  ExpectBadInput("sim " + task + " --q0 \"0 0\"", "--q0");
+  ExpectBadInput("sim " + task + " --u \"0 nan 0 0\"", "--u");
+  ExpectBadInput("sim " + task + " --u \"0 0 0\"", "--u");
+  ExpectBadInput("sim " + task + " --set sim.kappa=0", "sim.kappa");
+  ExpectBadInput("sim " + task + " --steps 0", "--steps");
+  const std::string csv = (dir_ / "u.csv").string();
+  std::ofstream(csv) << "u0,u1,u2,u3\n0,0,0,0\n0,0,zero,0\n";
+  const Run bad_csv = RunCli("sim " + task + " --inputs " + csv);
+  EXPECT_EQ(bad_csv.exit_code, 2) << bad_csv.output;
+  EXPECT_NE(bad_csv.output.find("u.csv:3"), std::string::npos) << bad_csv.output;
 }
 
 TEST_F(CliTest, MalformedModelXmlExitsTwoNamingTheModelFile) {

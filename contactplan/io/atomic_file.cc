@@ -21,7 +21,9 @@ std::string ReadFile(const std::string& path) {
     throw InputError(path, "file", "expected a readable regular file (not found)");
   }
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "file", "expected a readable file (" + std::string(strerror(errno)) + ")");
+  if (!in)
+    throw InputError(path, "file",
+                     "expected a readable file (" + std::string(strerror(errno)) + ")");
   std::ostringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
@@ -33,7 +35,8 @@ void WriteFileAtomically(const std::string& path, const std::string& contents) {
   if (target.has_parent_path()) fs::create_directories(target.parent_path());
   std::string tmp = path + ".tmp.XXXXXX";
   const int fd = mkstemp(tmp.data());
-  if (fd < 0) throw std::runtime_error("cannot create temporary file for " + path + ": " + strerror(errno));
+  if (fd < 0)
+    throw std::runtime_error("cannot create temporary file for " + path + ": " + strerror(errno));
   size_t written = 0;
   while (written < contents.size()) {
     const ssize_t n = write(fd, contents.data() + written, contents.size() - written);

@@ -1,8 +1,9 @@
 // contactplan/io/error.h
 //
-// Errors that cross layer boundaries. Bad input (a missing file, malformed YAML/XML, an unknown joint,
-// a NaN, a wrong vector length) is an InputError naming the file, the field and what was expected; the
-// CLI maps it to exit code 2. Solver failures are reported through result status enums, not exceptions.
+// Errors that cross layer boundaries. Bad input (a missing file, malformed YAML/XML, an unknown
+// joint, a NaN, a wrong vector length) is an InputError naming the file, the field and what was
+// expected; the CLI maps it to exit code 2. Solver failures are reported through result status
+// enums, not exceptions.
 #pragma once
 
 #include <stdexcept>

@@ -67,7 +67,8 @@ mjModel* LoadChecked(const std::string& path, const std::string& reported_path,
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (m == nullptr) {
     std::string message = error;
-    while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
+    while (!message.empty() && (message.back() == '\n' || message.back() == ' '))
+      message.pop_back();
     for (char& c : message) c = c == '\n' ? ' ' : c;
     throw InputError(reported_path, field, "MuJoCo could not load the model: " + message);
   }
@@ -79,16 +80,19 @@ class MirrorDir {
  public:
   MirrorDir(const fs::path& source_dir, const std::map<fs::path, std::string>& replaced) {
     std::string pattern = (fs::temp_directory_path() / "contactplan_mjcf_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("cannot create a temporary directory");
+    if (mkdtemp(pattern.data()) == nullptr)
+      throw std::runtime_error("cannot create a temporary directory");
     dir_ = pattern;
     std::set<fs::path> top_level_replaced;
     for (const auto& [rel, text] : replaced) top_level_replaced.insert(*rel.begin());
     for (const auto& entry : fs::directory_iterator(source_dir)) {
       const fs::path name = entry.path().filename();
       if (top_level_replaced.count(name) && fs::is_directory(entry.path())) {
-        throw std::runtime_error("included files in subdirectories cannot be mapped: " + name.string());
+        throw std::runtime_error("included files in subdirectories cannot be mapped: " +
+                                 name.string());
       }
-      if (!top_level_replaced.count(name)) fs::create_symlink(fs::absolute(entry.path()), dir_ / name);
+      if (!top_level_replaced.count(name))
+        fs::create_symlink(fs::absolute(entry.path()), dir_ / name);
     }
     for (const auto& [rel, text] : replaced) io::WriteFileAtomically((dir_ / rel).string(), text);
   }

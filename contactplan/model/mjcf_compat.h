@@ -1,7 +1,7 @@
 // contactplan/model/mjcf_compat.h
 //
-// Loads an MJCF or URDF file with MuJoCo 2.2.2 (mj_loadXML). Newer MJCF that 2.2.2 rejects is mapped
-// where the meaning is preserved, and reported otherwise, with the file, element and line:
+// Loads an MJCF or URDF file with MuJoCo 2.2.2 (mj_loadXML). Newer MJCF that 2.2.2 rejects is
+// mapped where the meaning is preserved, and reported otherwise, with the file, element and line:
 //
 //   <option integrator="implicitfast">   → "implicit" (same implicit damping, full Jacobian)
 //   <position … dampratio="…">           → error: 2.2.2 has no dampratio (give kv)

@@ -44,7 +44,8 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     ObjectInfo info;
     info.body = task.objects[k];
     info.body_id = mj_name2id(m, mjOBJ_BODY, info.body.c_str());
-    if (info.body_id < 0) throw InputError(file, field, "no body named '" + info.body + "' in the model");
+    if (info.body_id < 0)
+      throw InputError(file, field, "no body named '" + info.body + "' in the model");
     const int b = info.body_id;
     const int first = m->body_jntadr[b];
     const int count = m->body_jntnum[b];
@@ -52,9 +53,10 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
       info.kind = ObjectKind::kFree;
       info.nq = 7;
       info.nv = 6;
-    } else if (count == 3 && m->jnt_type[first] == mjJNT_SLIDE && IsAxis(m->jnt_axis + 3 * first, 0) &&
-               m->jnt_type[first + 1] == mjJNT_SLIDE && IsAxis(m->jnt_axis + 3 * (first + 1), 1) &&
-               m->jnt_type[first + 2] == mjJNT_HINGE && IsAxis(m->jnt_axis + 3 * (first + 2), 2)) {
+    } else if (count == 3 && m->jnt_type[first] == mjJNT_SLIDE &&
+               IsAxis(m->jnt_axis + 3 * first, 0) && m->jnt_type[first + 1] == mjJNT_SLIDE &&
+               IsAxis(m->jnt_axis + 3 * (first + 1), 1) && m->jnt_type[first + 2] == mjJNT_HINGE &&
+               IsAxis(m->jnt_axis + 3 * (first + 2), 2)) {
       info.kind = ObjectKind::kPlanar;
       info.nq = 3;
       info.nv = 3;
@@ -82,7 +84,8 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     RobotJointInfo joint;
     joint.name = task.robot_joints[k];
     joint.joint_id = mj_name2id(m, mjOBJ_JOINT, joint.name.c_str());
-    if (joint.joint_id < 0) throw InputError(file, field, "no joint named '" + joint.name + "' in the model");
+    if (joint.joint_id < 0)
+      throw InputError(file, field, "no joint named '" + joint.name + "' in the model");
     const int j = joint.joint_id;
     if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) {
       throw InputError(file, field, "joint '" + joint.name + "' must be a hinge or slide joint");
@@ -112,8 +115,8 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
   model->K_r_.resize(nr);
   for (int i = 0; i < nr; ++i) model->K_r_[i] = model->robot_[i].stiffness;
   if (task.sim.gravity) {
-    model->gravity_ = Eigen::Vector3d((*task.sim.gravity)[0], (*task.sim.gravity)[1],
-                                      (*task.sim.gravity)[2]);
+    model->gravity_ =
+        Eigen::Vector3d((*task.sim.gravity)[0], (*task.sim.gravity)[1], (*task.sim.gravity)[2]);
   } else {
     model->gravity_ = Eigen::Vector3d(m->opt.gravity[0], m->opt.gravity[1], m->opt.gravity[2]);
   }
@@ -149,8 +152,9 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     const double q = model->q_start_[model->nq_o_ + i];
     if (joint.limited && (q < joint.lower - 1e-9 || q > joint.upper + 1e-9)) {
       throw InputError(file, "start.q_r[" + std::to_string(i) + "]",
-                       "joint '" + joint.name + "' start " + std::to_string(q) + " outside its range [" +
-                           std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
+                       "joint '" + joint.name + "' start " + std::to_string(q) +
+                           " outside its range [" + std::to_string(joint.lower) + ", " +
+                           std::to_string(joint.upper) + "]");
     }
   }
   return model;
@@ -227,16 +231,16 @@ namespace {
 // Left-multiplication matrix of quaternion a = (w, x, y, z): a ⊗ b = L(a) b.
 Eigen::Matrix4d QuatLeft(const Eigen::Vector4d& a) {
   Eigen::Matrix4d L;
-  L << a[0], -a[1], -a[2], -a[3], a[1], a[0], -a[3], a[2], a[2], a[3], a[0], -a[1], a[3], -a[2], a[1],
-      a[0];
+  L << a[0], -a[1], -a[2], -a[3], a[1], a[0], -a[3], a[2], a[2], a[3], a[0], -a[1], a[3], -a[2],
+      a[1], a[0];
   return L;
 }
 
 // Right-multiplication matrix of quaternion b: a ⊗ b = R(b) a.
 Eigen::Matrix4d QuatRight(const Eigen::Vector4d& b) {
   Eigen::Matrix4d R;
-  R << b[0], -b[1], -b[2], -b[3], b[1], b[0], b[3], -b[2], b[2], -b[3], b[0], b[1], b[3], b[2], -b[1],
-      b[0];
+  R << b[0], -b[1], -b[2], -b[3], b[1], b[0], b[3], -b[2], b[2], -b[3], b[0], b[1], b[3], b[2],
+      -b[1], b[0];
   return R;
 }
 
@@ -261,7 +265,8 @@ void QuatExp(const Eigen::Vector3d& r, Eigen::Vector4d* delta, Eigen::Matrix<dou
 
 void Model::IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
                                const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
-                               Eigen::Ref<Eigen::MatrixXd> D_q, Eigen::Ref<Eigen::MatrixXd> D_v) const {
+                               Eigen::Ref<Eigen::MatrixXd> D_q,
+                               Eigen::Ref<Eigen::MatrixXd> D_v) const {
   D_q.setIdentity();
   D_v.setZero();
   for (const ObjectInfo& object : objects_) {
@@ -307,7 +312,8 @@ void Model::CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q,
                          std::to_string(q.size()));
   }
   for (int i = 0; i < q.size(); ++i) {
-    if (!std::isfinite(q[i])) throw InputError("", field, "entry " + CoordinateName(i) + " is not finite");
+    if (!std::isfinite(q[i]))
+      throw InputError("", field, "entry " + CoordinateName(i) + " is not finite");
   }
   for (const ObjectInfo& object : objects_) {
     if (object.kind == ObjectKind::kFree && q.segment<4>(object.q_index + 3).norm() < 1e-9) {
@@ -316,14 +322,16 @@ void Model::CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q,
   }
 }
 
-void Model::CheckCommand(const Eigen::Ref<const Eigen::VectorXd>& u, const std::string& field) const {
+void Model::CheckCommand(const Eigen::Ref<const Eigen::VectorXd>& u,
+                         const std::string& field) const {
   if (u.size() != nq_r()) {
     throw InputError("", field,
                      "expected " + std::to_string(nq_r()) + " robot joint commands, got " +
                          std::to_string(u.size()));
   }
   for (int i = 0; i < u.size(); ++i) {
-    if (!std::isfinite(u[i])) throw InputError("", field, "command for '" + robot_[i].name + "' is not finite");
+    if (!std::isfinite(u[i]))
+      throw InputError("", field, "command for '" + robot_[i].name + "' is not finite");
   }
 }
 
@@ -366,7 +374,7 @@ void Data::SetConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q) {
 
 void Data::MassMatrix(Eigen::Ref<Eigen::MatrixXd> M) const {
   const mjModel* m = model_->mj();
-  mj_fullM(m, const_cast<double*>(dense_M_.data()), d_->qM);
+  mj_fullM(m, dense_M_.data(), d_->qM);
   const std::vector<int>& dof = model_->v_to_dof();
   const int n = model_->nv();
   for (int i = 0; i < n; ++i) {

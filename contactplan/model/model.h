@@ -8,9 +8,9 @@
 // objects first in the order the task lists them, then robot joints in task order. A free object
 // contributes q = (p_WB, quat_WB) ∈ R³ × S³ (7 coordinates, w first) and v = (v_WB, ω_B) (6: linear
 // velocity in the world frame, angular velocity in the body frame, MuJoCo's convention); a planar
-// object contributes q = v-coordinates (x, y, θ) from a slide-x, slide-y, hinge-z joint triple; each
-// robot joint (hinge or slide) one coordinate. Integration q ⊕ v dt moves positions linearly and
-// quaternions by quat ⊗ exp(ω dt / 2), renormalized.
+// object contributes q = v-coordinates (x, y, θ) from a slide-x, slide-y, hinge-z joint triple;
+// each robot joint (hinge or slide) one coordinate. Integration q ⊕ v dt moves positions linearly
+// and quaternions by quat ⊗ exp(ω dt / 2), renormalized.
 //
 // A Model is shared read-only across threads; mutable state lives in a Data (one per thread).
 #pragma once
@@ -32,17 +32,17 @@ struct ObjectInfo {
   std::string body;
   int body_id = -1;
   ObjectKind kind = ObjectKind::kFree;
-  int q_index = 0;  // First coordinate in q.
-  int v_index = 0;  // First coordinate in v.
-  int nq = 0;       // 7 (free) or 3 (planar).
-  int nv = 0;       // 6 (free) or 3 (planar).
+  int q_index = 0;    // First coordinate in q.
+  int v_index = 0;    // First coordinate in v.
+  int nq = 0;         // 7 (free) or 3 (planar).
+  int nv = 0;         // 6 (free) or 3 (planar).
   double mass = 0.0;  // Mass of the body subtree moved by the object's joints [kg].
 };
 
 struct RobotJointInfo {
   std::string name;
   int joint_id = -1;
-  int q_index = 0;  // Coordinate in q (and in v: robot joints have nq = nv = 1).
+  int q_index = 0;         // Coordinate in q (and in v: robot joints have nq = nv = 1).
   double stiffness = 0.0;  // K_r entry.
   bool limited = false;
   double lower = 0.0, upper = 0.0;
@@ -83,20 +83,23 @@ class Model {
   const std::vector<int>& q_to_qpos() const { return q_to_qpos_; }
   const std::vector<int>& v_to_dof() const { return v_to_dof_; }
 
-  // Writes q into a full MuJoCo qpos (joints outside the task keep qpos0; there are none after Load).
+  // Writes q into a full MuJoCo qpos (joints outside the task keep qpos0; there are none after
+  // Load).
   void ToQpos(const Eigen::Ref<const Eigen::VectorXd>& q, double* qpos) const;
   void FromQpos(const double* qpos, Eigen::Ref<Eigen::VectorXd> q) const;
 
   // q_next = q ⊕ v dt (see header comment). q_next may alias q.
-  void Integrate(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& v,
-                 double dt, Eigen::Ref<Eigen::VectorXd> q_next) const;
-  // Jacobians of q_next = q ⊕ v dt: D_q = ∂q_next/∂q (nq×nq, quaternion blocks for unit quaternions:
-  // right multiplication by exp(ω dt/2)) and D_v = ∂q_next/∂v (nq×nv, through the exponential map).
+  void Integrate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                 const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+                 Eigen::Ref<Eigen::VectorXd> q_next) const;
+  // Jacobians of q_next = q ⊕ v dt: D_q = ∂q_next/∂q (nq×nq, quaternion blocks for unit
+  // quaternions: right multiplication by exp(ω dt/2)) and D_v = ∂q_next/∂v (nq×nv, through the
+  // exponential map).
   void IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
                           const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
                           Eigen::Ref<Eigen::MatrixXd> D_q, Eigen::Ref<Eigen::MatrixXd> D_v) const;
-  // E⁺(q) (nv×nq): the left inverse of E(q) on unit quaternions (2 Gᵀ per quaternion block), so that
-  // E⁺ dq is the velocity-space tangent of a configuration change dq.
+  // E⁺(q) (nv×nq): the left inverse of E(q) on unit quaternions (2 Gᵀ per quaternion block), so
+  // that E⁺ dq is the velocity-space tangent of a configuration change dq.
   void ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>& q,
                                     Eigen::Ref<Eigen::MatrixXd> E_inv) const;
   // Normalizes the quaternion of every free object in q.
@@ -105,7 +108,8 @@ class Model {
   void ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
                              Eigen::Ref<Eigen::MatrixXd> E) const;
   // Throws io::InputError(field) unless q has nq finite entries (and unit-norm-able quaternions).
-  void CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q, const std::string& field) const;
+  void CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q,
+                          const std::string& field) const;
   // Throws io::InputError(field) unless u has nq_r finite entries.
   void CheckCommand(const Eigen::Ref<const Eigen::VectorXd>& u, const std::string& field) const;
   // u clamped to the robot joint limits.
@@ -149,7 +153,7 @@ class Data {
  private:
   std::shared_ptr<const Model> model_;
   mjData* d_ = nullptr;
-  std::vector<double> dense_M_;  // nv_mj × nv_mj scratch for mj_fullM.
+  mutable std::vector<double> dense_M_;  // nv_mj × nv_mj scratch for mj_fullM.
 };
 
 }  // namespace contactplan::model

@@ -30,11 +30,18 @@ class Reader {
     throw InputError(file_, field, expected, line);
   }
 
+  // Fails with "missing" for an absent field (yaml-cpp's invalid node for a missing key).
+  void Require(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsDefined()) Fail(node, field, "missing");
+  }
+
   void CheckKeys(const YAML::Node& map, const std::string& field,
                  const std::set<std::string>& allowed) const {
+    Require(map, field);
     if (!map.IsMap()) Fail(map, field, "expected a mapping");
     for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
+      if (!kv.first.IsScalar()) Fail(kv.first, field, "expected field names, not a nested key");
+      const std::string key = kv.first.Scalar();
       if (allowed.count(key) == 0) {
         std::string names;
         for (const std::string& a : allowed) names += (names.empty() ? "" : ", ") + a;
@@ -44,6 +51,7 @@ class Reader {
   }
 
   double Double(const YAML::Node& node, const std::string& field) const {
+    Require(node, field);
     if (!node.IsScalar()) Fail(node, field, "expected a number");
     double value = 0.0;
     const std::string text = node.Scalar();
@@ -72,6 +80,7 @@ class Reader {
   }
 
   int Int(const YAML::Node& node, const std::string& field) const {
+    Require(node, field);
     if (!node.IsScalar()) Fail(node, field, "expected an integer");
     try {
       return node.as<int>();
@@ -81,6 +90,7 @@ class Reader {
   }
 
   bool Bool(const YAML::Node& node, const std::string& field) const {
+    Require(node, field);
     if (!node.IsScalar()) Fail(node, field, "expected true or false");
     try {
       return node.as<bool>();
@@ -90,12 +100,14 @@ class Reader {
   }
 
   std::string String(const YAML::Node& node, const std::string& field) const {
+    Require(node, field);
     if (!node.IsScalar() || node.Scalar().empty()) Fail(node, field, "expected a non-empty string");
     return node.Scalar();
   }
 
   std::vector<double> Doubles(const YAML::Node& node, const std::string& field,
                               int expected_size = -1) const {
+    Require(node, field);
     if (!node.IsSequence()) Fail(node, field, "expected a list of numbers");
     if (expected_size >= 0 && static_cast<int>(node.size()) != expected_size) {
       Fail(node, field,
@@ -110,13 +122,16 @@ class Reader {
   }
 
   std::vector<std::string> Strings(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() == 0) Fail(node, field, "expected a non-empty list of names");
+    Require(node, field);
+    if (!node.IsSequence() || node.size() == 0)
+      Fail(node, field, "expected a non-empty list of names");
     std::vector<std::string> values;
     std::set<std::string> seen;
     for (size_t i = 0; i < node.size(); ++i) {
       const std::string item = field + "[" + std::to_string(i) + "]";
       values.push_back(String(node[i], item));
-      if (!seen.insert(values.back()).second) Fail(node[i], item, "duplicate name '" + values.back() + "'");
+      if (!seen.insert(values.back()).second)
+        Fail(node[i], item, "duplicate name '" + values.back() + "'");
     }
     return values;
   }
@@ -159,7 +174,8 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
   for (size_t i = 0; i + 1 < parts.size(); ++i) {
     YAML::Node parent = chain.back();
     if (!parent.IsMap() && parent.IsDefined() && !parent.IsNull()) {
-      throw InputError("--set " + assignment, key, "'" + parts[i] + "' is inside a non-mapping field");
+      throw InputError("--set " + assignment, key,
+                       "'" + parts[i] + "' is inside a non-mapping field");
     }
     YAML::Node child = parent[parts[i]];
     if (!child.IsDefined() || child.IsNull()) {
@@ -169,7 +185,8 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
     chain.push_back(child);
   }
   if (!chain.back().IsMap() && chain.back().IsDefined() && !chain.back().IsNull()) {
-    throw InputError("--set " + assignment, key, "parent of '" + parts.back() + "' is not a mapping");
+    throw InputError("--set " + assignment, key,
+                     "parent of '" + parts.back() + "' is not a mapping");
   }
   chain.back()[parts.back()] = value;
   return key;
@@ -180,13 +197,15 @@ ContactSpec ParseContact(const Reader& r, const YAML::Node& node) {
   if (!node.IsDefined() || node.IsNull()) return spec;
   r.CheckKeys(node, "contact", {"detection_distance", "robot_environment", "exclude", "friction"});
   if (node["detection_distance"]) {
-    spec.detection_distance = r.NonNegative(node["detection_distance"], "contact.detection_distance");
+    spec.detection_distance =
+        r.NonNegative(node["detection_distance"], "contact.detection_distance");
   }
   if (node["robot_environment"]) {
     spec.robot_environment = r.Bool(node["robot_environment"], "contact.robot_environment");
   }
   if (const YAML::Node exclude = node["exclude"]) {
-    if (!exclude.IsSequence()) r.Fail(exclude, "contact.exclude", "expected a list of [name, name] pairs");
+    if (!exclude.IsSequence())
+      r.Fail(exclude, "contact.exclude", "expected a list of [name, name] pairs");
     for (size_t i = 0; i < exclude.size(); ++i) {
       const std::string field = "contact.exclude[" + std::to_string(i) + "]";
       if (!exclude[i].IsSequence() || exclude[i].size() != 2) {
@@ -197,12 +216,14 @@ ContactSpec ParseContact(const Reader& r, const YAML::Node& node) {
     }
   }
   if (const YAML::Node friction = node["friction"]) {
-    if (!friction.IsSequence()) r.Fail(friction, "contact.friction", "expected a list of {pair, mu}");
+    if (!friction.IsSequence())
+      r.Fail(friction, "contact.friction", "expected a list of {pair, mu}");
     for (size_t i = 0; i < friction.size(); ++i) {
       const std::string field = "contact.friction[" + std::to_string(i) + "]";
       r.CheckKeys(friction[i], field, {"pair", "mu"});
       const YAML::Node pair = friction[i]["pair"];
-      if (!pair.IsSequence() || pair.size() != 2) r.Fail(pair, field + ".pair", "expected [name, name]");
+      if (!pair.IsSequence() || pair.size() != 2)
+        r.Fail(pair, field + ".pair", "expected [name, name]");
       FrictionOverride f;
       f.a = r.String(pair[0], field + ".pair[0]");
       f.b = r.String(pair[1], field + ".pair[1]");
@@ -256,7 +277,8 @@ SimSpec ParseSim(const Reader& r, const YAML::Node& node) {
   return spec;
 }
 
-GoalSpec ParseGoal(const Reader& r, const YAML::Node& node, const std::vector<std::string>& objects) {
+GoalSpec ParseGoal(const Reader& r, const YAML::Node& node,
+                   const std::vector<std::string>& objects) {
   r.CheckKeys(node, "goal", {"object", "position", "yaw", "quaternion", "tolerance"});
   GoalSpec goal;
   if (node["object"]) {
@@ -302,8 +324,10 @@ GoalSpec ParseGoal(const Reader& r, const YAML::Node& node, const std::vector<st
 
 }  // namespace
 
-TaskSpec ParseTaskText(const std::string& text, const std::string& file,
-                       const std::vector<std::string>& overrides) {
+namespace {
+
+TaskSpec ParseTaskDocument(const std::string& text, const std::string& file,
+                           const std::vector<std::string>& overrides) {
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -314,15 +338,15 @@ TaskSpec ParseTaskText(const std::string& text, const std::string& file,
   std::set<std::string> overridden;
   for (const std::string& o : overrides) overridden.insert(ApplyOverride(root, o));
   const Reader r(file, overridden);
-  r.CheckKeys(root, "",
-              {"name", "model", "robot", "objects", "contact", "sim", "start", "goal", "planner",
-               "seed"});
+  r.CheckKeys(
+      root, "",
+      {"name", "model", "robot", "objects", "contact", "sim", "start", "goal", "planner", "seed"});
 
   TaskSpec task;
   task.file = file;
   const std::filesystem::path dir = std::filesystem::path(file).parent_path();
-  task.name = root["name"] ? r.String(root["name"], "name")
-                           : std::filesystem::path(file).stem().string();
+  task.name =
+      root["name"] ? r.String(root["name"], "name") : std::filesystem::path(file).stem().string();
   if (!root["model"]) r.Fail(root, "model", "missing (expected the path of an MJCF or URDF file)");
   const std::string model = r.String(root["model"], "model");
   task.model_file = std::filesystem::path(model).is_absolute() ? model : (dir / model).string();
@@ -353,24 +377,40 @@ TaskSpec ParseTaskText(const std::string& text, const std::string& file,
   if (const YAML::Node start = root["start"]) {
     r.CheckKeys(start, "start", {"q_r", "objects"});
     if (start["q_r"]) {
-      task.start_q_r = r.Doubles(start["q_r"], "start.q_r", static_cast<int>(task.robot_joints.size()));
+      task.start_q_r =
+          r.Doubles(start["q_r"], "start.q_r", static_cast<int>(task.robot_joints.size()));
     }
     if (const YAML::Node objects = start["objects"]) {
-      r.CheckKeys(objects, "start.objects", std::set<std::string>(task.objects.begin(), task.objects.end()));
+      r.CheckKeys(objects, "start.objects",
+                  std::set<std::string>(task.objects.begin(), task.objects.end()));
       for (const auto& kv : objects) {
-        const std::string body = kv.first.as<std::string>();
+        const std::string body = kv.first.Scalar();
         task.start_objects[body] = r.Doubles(kv.second, "start.objects." + body);
       }
     }
   }
   if (root["goal"]) task.goal = ParseGoal(r, root["goal"], task.objects);
   task.planner = root["planner"] ? root["planner"] : YAML::Node(YAML::NodeType::Map);
-  if (!task.planner.IsMap()) r.Fail(task.planner, "planner", "expected a mapping of planner options");
+  if (!task.planner.IsMap())
+    r.Fail(task.planner, "planner", "expected a mapping of planner options");
   if (root["seed"]) {
     task.seed = r.Int(root["seed"], "seed");
     if (task.seed < 0) r.Fail(root["seed"], "seed", "expected an integer >= 0");
   }
   return task;
+}
+
+}  // namespace
+
+TaskSpec ParseTaskText(const std::string& text, const std::string& file,
+                       const std::vector<std::string>& overrides) {
+  try {
+    return ParseTaskDocument(text, file, overrides);
+  } catch (const YAML::Exception& e) {
+    // A structure the validation above did not anticipate: still bad input, never a crash.
+    throw InputError(file, "", "unexpected YAML structure: " + e.msg,
+                     e.mark.line >= 0 ? e.mark.line + 1 : -1);
+  }
 }
 
 TaskSpec ParseTaskFile(const std::string& path, const std::vector<std::string>& overrides) {

@@ -3,8 +3,8 @@
 // A task file (YAML, documented in docs/task-format.md) names a model file, which joints are the
 // robot and their position-controller stiffness K_r, which bodies are objects, the contact and step
 // parameters, the start configuration, the goal with its tolerances, planner options and a seed.
-// ParseTaskFile validates every field and throws io::InputError naming the file, the field path, the
-// line and what was expected; it never returns a partially valid TaskSpec.
+// ParseTaskFile validates every field and throws io::InputError naming the file, the field path,
+// the line and what was expected; it never returns a partially valid TaskSpec.
 #pragma once
 
 #include <yaml-cpp/yaml.h>
@@ -29,22 +29,24 @@ struct ContactSpec {
   double detection_distance = 0.03;  // δ [m]: pairs with signed distance φ < δ are candidates.
   bool robot_environment = false;    // Also robot–environment pairs (never robot self-pairs).
   std::vector<std::pair<std::string, std::string>> exclude;  // Geom or body name pairs.
-  std::vector<FrictionOverride> friction;  // μ for a pair; otherwise max of the geoms' μ (MuJoCo rule).
+  std::vector<FrictionOverride>
+      friction;  // μ for a pair; otherwise max of the geoms' μ (MuJoCo rule).
 };
 
 struct SimSpec {
-  double h = 0.1;               // Step [s].
+  double h = 0.1;  // Step [s].
   StepMode mode = StepMode::kSmoothed;
   ConeModel cone = ConeModel::kIcecream;
-  double kappa = 100.0;         // Barrier weight of the smoothed step.
-  double mass_scale = 1.0;      // ε rule multiplier: max eig(M_o) ε mass_scale = min(h² K_r); 0 freezes.
+  double kappa = 100.0;  // Barrier weight of the smoothed step.
+  double mass_scale =
+      1.0;  // ε rule multiplier: max eig(M_o) ε mass_scale = min(h² K_r); 0 freezes.
   std::optional<std::vector<double>> gravity;  // [m/s²]; the model's <option gravity> when absent.
   double randomized_sigma = 0.1;  // Std. dev. of u samples for randomized smoothing [rad or m].
   int randomized_samples = 100;
 };
 
 struct GoalSpec {
-  std::string object;                    // Body name of the object the goal is for.
+  std::string object;                             // Body name of the object the goal is for.
   std::optional<std::vector<double>> position;    // [x, y] planar, [x, y, z] free.
   std::optional<double> yaw;                      // Rotation about world z [rad].
   std::optional<std::vector<double>> quaternion;  // [w, x, y, z] (free objects).
@@ -53,7 +55,7 @@ struct GoalSpec {
 };
 
 struct TaskSpec {
-  std::string file;   // Path of the task file ("" when built in memory).
+  std::string file;  // Path of the task file ("" when built in memory).
   std::string name;
   std::string model_file;  // Resolved against the task file's directory.
   std::vector<std::string> robot_joints;
@@ -61,7 +63,7 @@ struct TaskSpec {
   std::vector<std::string> objects;
   ContactSpec contact;
   SimSpec sim;
-  std::vector<double> start_q_r;                           // Empty: the model's qpos0.
+  std::vector<double> start_q_r;                             // Empty: the model's qpos0.
   std::map<std::string, std::vector<double>> start_objects;  // Object body → its coordinates.
   std::optional<GoalSpec> goal;
   YAML::Node planner;  // Kept as written; each planner validates its own options.

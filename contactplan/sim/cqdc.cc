@@ -242,7 +242,8 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   if (options_.include_dJ_dq) {
     // ∂Jc/∂δ_j by central differences of the contact rows, with the contact set held fixed.
     tangent_q_.dJc.assign(nv, Eigen::MatrixXd::Zero(problem_.Jc.rows(), num_decision_));
-    Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_), J_minus(problem_.Jc.rows(), num_decision_);
+    Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_),
+        J_minus(problem_.Jc.rows(), num_decision_);
     Eigen::VectorXd q_moved(nq), direction(nv);
     const double step = options_.dJ_dq_step;
     for (int j = 0; j < nv; ++j) {

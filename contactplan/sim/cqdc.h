@@ -7,7 +7,8 @@
 //   Q = blkdiag(ε M_o, h² K_r),   τ = [ h τ_g,o ; h K_r (u − q_r) ],   q+ = q ⊕ h v*,
 //
 // where M_o is the objects' block of the mass matrix, τ_g,o the gravity generalized force on the
-// objects (the robot is gravity-compensated by its controller), and the quasi-dynamic regularization
+// objects (the robot is gravity-compensated by its controller), and the quasi-dynamic
+// regularization
 //
 //   ε = min(h² K_r) / (mass_scale · max diag(M_o))
 //
@@ -39,11 +40,11 @@ namespace contactplan::sim {
 
 struct CqdcOptions {
   model::StepMode mode = model::StepMode::kSmoothed;
-  double mass_scale = 1.0;       // ≥ 0; 0 freezes the objects.
-  bool include_dJ_dq = false;    // Add the ∂J/∂q term to A (costs 2 n_v contact evaluations).
-  double dJ_dq_step = 1e-6;      // Central-difference step for ∂J/∂q.
-  BarrierOptions barrier;        // Smoothed mode: κ, cone form, Newton caps.
-  ExactStepOptions exact;        // Exact mode: cone form, conic-solver options.
+  double mass_scale = 1.0;     // ≥ 0; 0 freezes the objects.
+  bool include_dJ_dq = false;  // Add the ∂J/∂q term to A (costs 2 n_v contact evaluations).
+  double dJ_dq_step = 1e-6;    // Central-difference step for ∂J/∂q.
+  BarrierOptions barrier;      // Smoothed mode: κ, cone form, Newton caps.
+  ExactStepOptions exact;      // Exact mode: cone form, conic-solver options.
 
   // The task's sim section: mode, cone, κ, mass_scale.
   static CqdcOptions FromTask(const model::TaskSpec& task);
@@ -61,11 +62,11 @@ struct StepResult {
   StepStatus status = StepStatus::kNumericalFailure;
   std::string solver_status;  // The underlying solver's own status.
   int iterations = 0;
-  Eigen::VectorXd u;          // The command after clamping to joint limits.
-  Eigen::VectorXd v;          // v* (n_v).
-  Eigen::VectorXd q_next;     // q+ (n_q).
-  Eigen::VectorXd lambda;     // (1 + d) per contact: [μ f_n; f_t] impulses.
-  int tangent_dim = 2;        // d.
+  Eigen::VectorXd u;       // The command after clamping to joint limits.
+  Eigen::VectorXd v;       // v* (n_v).
+  Eigen::VectorXd q_next;  // q+ (n_q).
+  Eigen::VectorXd lambda;  // (1 + d) per contact: [μ f_n; f_t] impulses.
+  int tangent_dim = 2;     // d.
   bool has_derivatives = false;
   Eigen::MatrixXd A;           // ∂q+/∂q (n_q × n_q).
   Eigen::MatrixXd B;           // ∂q+/∂u (n_q × n_r).
@@ -85,7 +86,7 @@ class CqdcSimulator {
                          const Eigen::Ref<const Eigen::VectorXd>& u, bool with_derivatives = false);
 
   const contact::ContactSet& contacts() const { return contacts_; }  // Of the last step.
-  const StepProblem& problem() const { return problem_; }           // Of the last step.
+  const StepProblem& problem() const { return problem_; }            // Of the last step.
   const model::Model& model() const { return *model_; }
   const std::shared_ptr<const model::Model>& model_ptr() const { return model_; }
   const std::shared_ptr<const contact::ContactQuery>& query() const { return query_; }

@@ -11,7 +11,8 @@ void DenseToSparse(const Eigen::MatrixXd& dense, Eigen::SparseMatrix<double>* sp
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(static_cast<size_t>(dense.size()));
   for (int j = 0; j < dense.cols(); ++j) {
-    for (int i = 0; i < (upper ? j + 1 : dense.rows()); ++i) triplets.emplace_back(i, j, dense(i, j));
+    for (int i = 0; i < (upper ? j + 1 : dense.rows()); ++i)
+      triplets.emplace_back(i, j, dense(i, j));
   }
   sparse->resize(dense.rows(), dense.cols());
   sparse->setFromTriplets(triplets.begin(), triplets.end());
@@ -49,8 +50,8 @@ void ExactStepSolver::Assemble(const StepProblem& problem, ConeModel cone) {
   const int n = problem.num_velocities();
   DenseToSparse(problem.Q, &conic_.P, true);
   conic_.c = -problem.tau;
-  DenseToSparse(cone == ConeModel::kIcecream ? Eigen::MatrixXd(-constraint_) : constraint_, &conic_.A,
-                false);
+  DenseToSparse(cone == ConeModel::kIcecream ? Eigen::MatrixXd(-constraint_) : constraint_,
+                &conic_.A, false);
   conic_.b = rhs_;
   conic_.cones = opt::ConeSpec();
   if (cone == ConeModel::kIcecream) {

@@ -29,17 +29,20 @@ MujocoPlant::MujocoPlant(std::shared_ptr<const model::Model> model, const PlantO
   for (size_t k = 0; k < joints.size(); ++k) {
     int found = -1;
     for (int a = 0; a < m_->nu; ++a) {
-      const bool on_joint = m_->actuator_trntype[a] == mjTRN_JOINT && m_->actuator_trnid[2 * a] == joints[k].joint_id;
+      const bool on_joint =
+          m_->actuator_trntype[a] == mjTRN_JOINT && m_->actuator_trnid[2 * a] == joints[k].joint_id;
       // A position servo: force = kp·ctrl − kp·q (− kv·q̇): gain fixed, bias affine in q.
-      const bool position = m_->actuator_gaintype[a] == mjGAIN_FIXED && m_->actuator_biastype[a] == mjBIAS_AFFINE &&
+      const bool position = m_->actuator_gaintype[a] == mjGAIN_FIXED &&
+                            m_->actuator_biastype[a] == mjBIAS_AFFINE &&
                             m_->actuator_biasprm[a * mjNBIAS + 1] < 0.0;
       if (on_joint && position) found = a;
     }
     if (found < 0) {
       mj_deleteModel(m_);
       m_ = nullptr;
-      throw io::InputError(model_->task().file, "robot.joints[" + std::to_string(k) + "]",
-                           "joint '" + joints[k].name + "' has no <position> actuator in the model");
+      throw io::InputError(
+          model_->task().file, "robot.joints[" + std::to_string(k) + "]",
+          "joint '" + joints[k].name + "' has no <position> actuator in the model");
     }
     m_->actuator_gainprm[found * mjNGAIN] = joints[k].stiffness;
     m_->actuator_biasprm[found * mjNBIAS + 1] = -joints[k].stiffness;
@@ -73,8 +76,15 @@ PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Ei
   auto step_to = [&](const Eigen::VectorXd& u_next, int substeps, bool ramp) {
     for (int s = 1; s <= substeps; ++s) {
       const double alpha = ramp ? static_cast<double>(s) / substeps : 1.0;
-      for (int i = 0; i < nr; ++i) d_->ctrl[actuator_[i]] = (1 - alpha) * u_prev[i] + alpha * u_next[i];
-      mj_step(m_, d_);
+      for (int i = 0; i < nr; ++i)
+        d_->ctrl[actuator_[i]] = (1 - alpha) * u_prev[i] + alpha * u_next[i];
+      // Gravity (and Coriolis) compensation of the robot joints, as the CQDC model assumes.
+      mj_step1(m_, d_);
+      for (const model::RobotJointInfo& joint : model_->robot_joints()) {
+        const int dof = m_->jnt_dofadr[joint.joint_id];
+        d_->qfrc_applied[dof] = d_->qfrc_bias[dof];
+      }
+      mj_step2(m_, d_);
       ++result.mujoco_steps;
     }
     for (int i = 0; i < m_->nq; ++i) {
@@ -91,7 +101,8 @@ PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Ei
     model_->FromQpos(d_->qpos, q);
     result.q.push_back(q);
     u_prev = u[k];
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (elapsed > options_.max_wall_time_s) {
       result.status = PlantStatus::kTimeLimit;
       break;
@@ -105,7 +116,8 @@ PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Ei
       result.status = PlantStatus::kDiverged;
     }
   }
-  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }
 

@@ -1,11 +1,12 @@
 // contactplan/sim/mujoco_plant.h
 //
-// The "truth" plant: executes a sequence of robot joint commands u_0 … u_{T−1} (one per CQDC step h)
-// in MuJoCo's second-order dynamics. Robot joints are driven by their MJCF <position> actuators with
-// the gain set to the task's stiffness, kp = K_r (bias −K_r q, the MJCF's kv kept), so that the
-// plant and the CQDC model share the controller. Within step k the actuator reference moves linearly
-// from u_{k−1} to u_k over the MuJoCo substeps (u_{−1} = q_r(0)), then holds; the state starts at rest
-// at q_0. The result samples q at every step boundary t = k h.
+// The "truth" plant: executes a sequence of robot joint commands u_0 … u_{T−1} (one per CQDC step
+// h) in MuJoCo's second-order dynamics. Robot joints are driven by their MJCF <position> actuators
+// with the gain set to the task's stiffness, kp = K_r (bias −K_r q, the MJCF's kv kept), so that
+// the plant and the CQDC model share the controller. Within step k the actuator reference moves
+// linearly from u_{k−1} to u_k over the MuJoCo substeps (u_{−1} = q_r(0)), then holds; the state
+// starts at rest at q_0. The robot joints are gravity-compensated (qfrc_applied = qfrc_bias on
+// their dofs), as the CQDC model assumes. The result samples q at every step boundary t = k h.
 #pragma once
 
 #include <mujoco/mujoco.h>
@@ -20,8 +21,8 @@
 namespace contactplan::sim {
 
 struct PlantOptions {
-  double timestep = 0.0;        // MuJoCo step [s]; 0 keeps the MJCF's <option timestep>.
-  double settle_time = 0.0;     // Extra time holding the last command before the final sample [s].
+  double timestep = 0.0;     // MuJoCo step [s]; 0 keeps the MJCF's <option timestep>.
+  double settle_time = 0.0;  // Extra time holding the last command before the final sample [s].
   double max_wall_time_s = 60.0;  // Time limit for one execution.
 };
 

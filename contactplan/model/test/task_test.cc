@@ -127,8 +127,9 @@ TEST_F(TaskTest, LoadsFieldsAndSplitsCoordinatesIntoObjectsThenRobot) {
 }
 
 TEST_F(TaskTest, OverridesReplaceFieldsBeforeValidation) {
-  const auto task = ParseTaskFile(Write("task.yaml", kTask),
-                                  {"goal.yaw=1.2", "seed=7", "sim.kappa=500", "goal.position=[0, 0.2]"});
+  const auto task =
+      ParseTaskFile(Write("task.yaml", kTask),
+                    {"goal.yaw=1.2", "seed=7", "sim.kappa=500", "goal.position=[0, 0.2]"});
   EXPECT_DOUBLE_EQ(*task.goal->yaw, 1.2);
   EXPECT_EQ(task.seed, 7);
   EXPECT_DOUBLE_EQ(task.sim.kappa, 500.0);
@@ -229,7 +230,8 @@ TEST_F(TaskTest, BadFieldsAreNamedWithTheirLine) {
   ExpectInputError(Replace(kTask, "[100, 50]", "0"), "robot.stiffness");
   ExpectInputError(Replace(kTask, "[-0.1, 0.0]", "[-0.1]"), "start.q_r");
   ExpectInputError(Replace(kTask, "[-0.1, 0.0]", "[-0.1, .nan]"), "start.q_r[1]");
-  ExpectInputError(Replace(kTask, "box: [0.25, 0.0, 0.1]", "box: [0.25, 0.0]"), "start.objects.box");
+  ExpectInputError(Replace(kTask, "box: [0.25, 0.0, 0.1]", "box: [0.25, 0.0]"),
+                   "start.objects.box");
   ExpectInputError(Replace(kTask, "sim:", "contact:\n  detection_distance: -0.01\nsim:"),
                    "contact.detection_distance");
   ExpectInputError(Replace(kTask, "seed: 4", "sed: 4"), "sed");
@@ -245,6 +247,20 @@ TEST_F(TaskTest, UnknownNamesInTheModelAreRejected) {
   ExpectInputError(Replace(kTask, "[box, ball]", "[box]"), "robot.joints");
   // Start outside the joint range.
   ExpectInputError(Replace(kTask, "[-0.1, 0.0]", "[-3.0, 0.0]"), "start.q_r[0]");
+}
+
+// Shapes the fuzzer found or that the validation must anticipate: missing required fields,
+// scalars where mappings belong, nested keys.
+TEST_F(TaskTest, StructuralErrorsAreInputErrorsNotCrashes) {
+  ExpectInputError("model: scene.xml\nrobot: {stiffness: 1}\nobjects: [box]\n", "robot.joints");
+  ExpectInputError("model: scene.xml\nrobot: 3\nobjects: [box]\n", "robot");
+  ExpectInputError("model: scene.xml\nrobot: {joints: [px, py], stiffness: 1}\n", "objects");
+  ExpectInputError(Replace(kTask, "sim:\n  h: 0.05", "sim: [1, 2]"), "sim");
+  ExpectInputError(Replace(kTask, "seed: 4", "? [a, b]\n: 3"), "");
+  ExpectInputError(Replace(kTask, "yaw: 0.3", "yaw: [0.3]"), "goal.yaw");
+  ExpectInputError(Replace(kTask, "box: [0.25, 0.0, 0.1]", "box: {x: 1}"), "start.objects.box");
+  ExpectInputError("[1, 2, 3]", "");
+  ExpectInputError("", "");
 }
 
 TEST_F(TaskTest, BadOverridesNameTheSetOption) {

@@ -18,14 +18,14 @@ namespace {
 
 std::shared_ptr<const model::Model> LoadTask(const std::string& name,
                                              const std::vector<std::string>& overrides = {}) {
-  const std::string path = std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + name + ".yaml";
+  const std::string path =
+      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + name + ".yaml";
   return model::Model::Load(model::ParseTaskFile(path, overrides));
 }
 
-const std::vector<std::string> kTasks = {"planar_pusher_box",   "planar_pusher_sugar_box",
-                                         "planar_pusher_tee",   "planar_hand_ball",
-                                         "allegro_hand_ball",   "iiwa_bimanual_planar",
-                                         "iiwa_box"};
+const std::vector<std::string> kTasks = {
+    "planar_pusher_box", "planar_pusher_sugar_box", "planar_pusher_tee", "planar_hand_ball",
+    "allegro_hand_ball", "iiwa_bimanual_planar",    "iiwa_box"};
 
 // A command that presses the robot into its contacts: u = q_r + offset toward the objects.
 Eigen::VectorXd PressingCommand(const model::Model& model, double offset) {
@@ -69,8 +69,9 @@ TEST_P(CqdcDerivatives, SmoothedDerivativesMatchCentralDifferences) {
   }
   EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << "B\n" << step.B << "\nfd\n" << B_fd;
   if (nc > 0) {
-    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4)
-        << "dlambda_du\n" << step.dlambda_du << "\nfd\n" << dlambda_fd;
+    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4) << "dlambda_du\n"
+                                                                << step.dlambda_du << "\nfd\n"
+                                                                << dlambda_fd;
   }
 
   Eigen::MatrixXd E(nq, nv);
@@ -112,7 +113,9 @@ TEST(CqdcExact, ExactDerivativeOfPushMatchesCentralDifferences) {
   for (int j = 0; j < model->nq_r(); ++j) {
     Eigen::VectorXd du = Eigen::VectorXd::Zero(model->nq_r());
     du[j] = eps;
-    B_fd.col(j) = (simulator.Step(q, u + du).q_next - simulator.Step(q, u - du).q_next) / (2 * eps);
+    const Eigen::VectorXd plus = simulator.Step(q, u + du).q_next;   // Step's result is reused:
+    const Eigen::VectorXd minus = simulator.Step(q, u - du).q_next;  // copy before the next call.
+    B_fd.col(j) = (plus - minus) / (2 * eps);
   }
   EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << "B\n" << step.B << "\nfd\n" << B_fd;
 }
@@ -135,8 +138,8 @@ TEST(CqdcResting, ContactImpulseBalancesWeightAndSmoothedConvergesToExact) {
     if (c.category != contact::PairCategory::kObjectEnvironment) continue;
     ++table_contacts;
     const double f_n = rest.lambda[3 * k] / c.mu;
-    normal_impulse_z += f_n * c.n_W.z() + rest.lambda[3 * k + 1] * c.t1_W.z() +
-                        rest.lambda[3 * k + 2] * c.t2_W.z();
+    normal_impulse_z +=
+        f_n * c.n_W.z() + rest.lambda[3 * k + 1] * c.t1_W.z() + rest.lambda[3 * k + 2] * c.t2_W.z();
   }
   ASSERT_GT(table_contacts, 0);
   const double h = model->task().sim.h;
@@ -146,8 +149,8 @@ TEST(CqdcResting, ContactImpulseBalancesWeightAndSmoothedConvergesToExact) {
 
   double previous = std::numeric_limits<double>::infinity();
   for (double kappa : {1e1, 1e2, 1e3, 1e4, 1e5}) {
-    const auto smoothed_model =
-        LoadTask("iiwa_box", {"sim.mode=smoothed", "sim.cone=icecream", "sim.kappa=" + std::to_string(kappa)});
+    const auto smoothed_model = LoadTask("iiwa_box", {"sim.mode=smoothed", "sim.cone=icecream",
+                                                      "sim.kappa=" + std::to_string(kappa)});
     CqdcSimulator smoothed(smoothed_model, CqdcOptions::FromTask(smoothed_model->task()));
     const StepResult step = smoothed.Step(q, u);
     ASSERT_EQ(step.status, StepStatus::kSolved) << kappa << " " << step.solver_status;
@@ -192,7 +195,7 @@ TEST(CqdcFrozen, MassScaleZeroFreezesObjects) {
 
 // Out of contact the robot reaches its command in one step (Q_r = h² K_r, τ_r = h K_r (u − q_r)).
 TEST(CqdcFreeMotion, RobotReachesItsCommandOutOfContact) {
-  const auto model = LoadTask("planar_pusher_box");
+  const auto model = LoadTask("planar_pusher_box", {"sim.mode=exact"});
   CqdcSimulator simulator(model, CqdcOptions::FromTask(model->task()));
   Eigen::VectorXd u = model->u_start();
   u[0] -= 0.1;  // Away from the box.

@@ -1,0 +1,164 @@
+// Randomized smoothing and rollouts: estimates converge to the Gaussian expectation computed by
+// quadrature, and results are bit-identical across thread counts.
+#include "contactplan/sim/randomized.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "contactplan/io/error.h"
+#include "contactplan/sim/rollout.h"
+
+namespace contactplan::sim {
+namespace {
+
+std::shared_ptr<const model::Model> LoadPusher() {
+  const std::string path =
+      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/planar_pusher_box.yaml";
+  return model::Model::Load(model::ParseTaskFile(
+      path, {"sim.mode=exact", "sim.cone=pyramid", "contact.detection_distance=0.1"}));
+}
+
+// Gauss–Hermite nodes x and weights a for ∫ e^{−x²} g(x) dx (Golub–Welsch).
+void GaussHermite(int n, Eigen::VectorXd* x, Eigen::VectorXd* a) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 1; i < n; ++i) J(i, i - 1) = J(i - 1, i) = std::sqrt(i / 2.0);
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(J);
+  *x = eig.eigenvalues();
+  *a = std::sqrt(M_PI) * eig.eigenvectors().row(0).transpose().array().square();
+}
+
+// E[f(q, u + w)], w ~ N(0, σ² I₂), by a tensor Gauss–Hermite rule on the exact step.
+Eigen::VectorXd Expectation(CqdcSimulator* simulator, const Eigen::VectorXd& q,
+                            const Eigen::VectorXd& u, double sigma, int nodes) {
+  Eigen::VectorXd x, a;
+  GaussHermite(nodes, &x, &a);
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(q.size());
+  for (int i = 0; i < nodes; ++i) {
+    for (int j = 0; j < nodes; ++j) {
+      const Eigen::Vector2d w(std::sqrt(2.0) * sigma * x[i], std::sqrt(2.0) * sigma * x[j]);
+      const StepResult& step = simulator->Step(q, u + w);
+      EXPECT_EQ(step.status, StepStatus::kSolved);
+      sum += a[i] * a[j] / M_PI * step.q_next;
+    }
+  }
+  return sum;
+}
+
+class RandomizedTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    model_ = LoadPusher();
+    options_ = CqdcOptions::FromTask(model_->task());
+    q_ = model_->q_start();
+    u_ = model_->u_start();
+    u_[0] += 0.005;  // Near the contact kink: the pusher just reaches the box.
+  }
+  std::shared_ptr<const model::Model> model_;
+  CqdcOptions options_;
+  Eigen::VectorXd q_, u_;
+};
+
+TEST_F(RandomizedTest, EstimatesConvergeToTheGaussianExpectation) {
+  const double sigma = 0.01;
+  CqdcSimulator simulator(model_, options_);
+  const Eigen::VectorXd expected = Expectation(&simulator, q_, u_, sigma, 60);
+  // ∂f_ρ/∂u by central differences of the quadrature.
+  Eigen::MatrixXd B_expected(model_->nq(), 2);
+  for (int j = 0; j < 2; ++j) {
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(2);
+    du[j] = 1e-4;
+    B_expected.col(j) = (Expectation(&simulator, q_, u_ + du, sigma, 60) -
+                         Expectation(&simulator, q_, u_ - du, sigma, 60)) /
+                        2e-4;
+  }
+  RandomizedSmoother smoother(model_, options_);
+  for (int n : {100, 400, 1600}) {
+    RandomizedOptions options;
+    options.samples = n;
+    options.sigma = sigma;
+    options.seed = 11;
+    const RandomizedResult first = smoother.Smooth(q_, u_, options);
+    ASSERT_EQ(first.used_samples, n);
+    // Per-coordinate bound: the box moves at most |u_x| + 4σ in one step, so the sample standard
+    // deviation is below that; 5 standard errors.
+    const double bound = 5.0 * (std::abs(u_[0] - q_[model_->nq_o()]) + 4 * sigma) / std::sqrt(n);
+    EXPECT_LT((first.q_next - expected).cwiseAbs().maxCoeff(), bound) << "N = " << n;
+    // The box's x moves with the pusher's x command only while in contact: B(0, 0) ∈ (0, 1).
+    EXPECT_NEAR(first.B(0, 0), B_expected(0, 0), 5.0 / std::sqrt(n)) << "N = " << n;
+    options.estimator = GradientEstimator::kZerothOrder;
+    const RandomizedResult zeroth = smoother.Smooth(q_, u_, options);
+    EXPECT_LT((zeroth.q_next - expected).cwiseAbs().maxCoeff(), bound) << "N = " << n;
+    EXPECT_NEAR(zeroth.B(0, 0), B_expected(0, 0), 10.0 / std::sqrt(n)) << "N = " << n;
+  }
+  EXPECT_GT(B_expected(0, 0), 0.05);
+  EXPECT_LT(B_expected(0, 0), 0.95);
+}
+
+TEST_F(RandomizedTest, BitIdenticalAcrossThreadCountsAndSeeded) {
+  RandomizedSmoother smoother(model_, options_);
+  RandomizedOptions options;
+  options.samples = 64;
+  options.sigma = 0.02;
+  options.seed = 5;
+  options.threads = 1;
+  const RandomizedResult one = smoother.Smooth(q_, u_, options);
+  for (int threads : {2, 4}) {
+    options.threads = threads;
+    const RandomizedResult many = smoother.Smooth(q_, u_, options);
+    EXPECT_EQ(one.q_next, many.q_next) << threads;
+    EXPECT_EQ(one.B, many.B) << threads;
+    EXPECT_EQ(one.lambda, many.lambda) << threads;
+  }
+  options.seed = 6;
+  EXPECT_NE(smoother.Smooth(q_, u_, options).q_next, one.q_next);
+}
+
+TEST_F(RandomizedTest, BadOptionsAreInputErrors) {
+  RandomizedSmoother smoother(model_, options_);
+  RandomizedOptions options;
+  options.samples = 0;
+  EXPECT_THROW(smoother.Smooth(q_, u_, options), io::InputError);
+  options.samples = 10;
+  options.sigma = -1.0;
+  EXPECT_THROW(smoother.Smooth(q_, u_, options), io::InputError);
+  options.sigma = 0.1;
+  options.samples = 3;
+  options.estimator = GradientEstimator::kZerothOrder;
+  EXPECT_THROW(smoother.Smooth(q_, u_, options), io::InputError);
+}
+
+TEST_F(RandomizedTest, BatchRolloutEqualsSequentialRollouts) {
+  std::vector<Eigen::VectorXd> q0;
+  std::vector<std::vector<Eigen::VectorXd>> inputs;
+  for (int i = 0; i < 6; ++i) {
+    q0.push_back(q_);
+    std::vector<Eigen::VectorXd> sequence;
+    Eigen::VectorXd u = model_->u_start();
+    for (int k = 0; k < 5; ++k) {
+      u[0] += 0.01;
+      u[1] += 0.002 * (i - 3);
+      sequence.push_back(u);
+    }
+    inputs.push_back(sequence);
+  }
+  CqdcSimulator simulator(model_, options_);
+  for (int threads : {1, 2}) {
+    const std::vector<RolloutResult> batch = BatchRollout(model_, options_, q0, inputs, threads);
+    ASSERT_EQ(batch.size(), q0.size());
+    for (size_t i = 0; i < q0.size(); ++i) {
+      const RolloutResult sequential = Rollout(&simulator, q0[i], inputs[i]);
+      ASSERT_EQ(batch[i].status, StepStatus::kSolved);
+      ASSERT_EQ(batch[i].q.size(), 6u);
+      for (size_t k = 0; k < batch[i].q.size(); ++k) EXPECT_EQ(batch[i].q[k], sequential.q[k]);
+    }
+  }
+  // The box ends up pushed along +x.
+  EXPECT_GT(Rollout(&simulator, q0[3], inputs[3]).q.back()[0], q_[0] + 0.01);
+}
+
+}  // namespace
+}  // namespace contactplan::sim

@@ -89,6 +89,15 @@ std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns)
   return rows;
 }
 
+CLI::App* BenchCommand(CLI::App* app) {
+  const std::vector<CLI::App*> existing =
+      app->get_subcommands([](const CLI::App* sub) { return sub->get_name() == "bench"; });
+  if (!existing.empty()) return existing.front();
+  CLI::App* bench = app->add_subcommand("bench", "Benchmarks against peer solvers and simulators");
+  bench->require_subcommand(1);
+  return bench;
+}
+
 int RunCommand(const std::function<int()>& body) {
   try {
     return body();

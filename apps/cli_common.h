@@ -38,6 +38,9 @@ Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, i
 // first line that is not numeric is a header). Throws io::InputError(path, "inputs", …, line).
 std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns);
 
+// The `bench` command of `app` (created on first use): each benchmark adds a subcommand to it.
+CLI::App* BenchCommand(CLI::App* app);
+
 // Runs `body`, mapping io::InputError to a message on stderr and exit 2, and any other exception
 // to a message and exit 1. Returns the exit code.
 int RunCommand(const std::function<int()>& body);

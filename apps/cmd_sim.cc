@@ -4,6 +4,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "apps/bench_sim.h"
 #include "apps/cli_common.h"
 #include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
@@ -134,6 +135,21 @@ void RegisterSimCommand(CLI::App* app, int* exit_code) {
   command->add_option("--out", args->out, "Write the trajectory (JSON) to this file");
   command->callback(
       [args, exit_code]() { *exit_code = RunCommand([&]() { return RunSim(*args); }); });
+
+  auto bench_args = std::make_shared<SimBenchOptions>();
+  bench_args->tasks_dir = std::string(CONTACTPLAN_SOURCE_DIR) + "/tasks";
+  CLI::App* bench = BenchCommand(app)->add_subcommand(
+      "sim",
+      "CQDC step (smoothed, with derivatives, exact) beside MuJoCo mj_step and mjd_transitionFD");
+  bench->add_flag("--json", bench_args->json, "Print one JSON object");
+  bench->add_option("--tasks", bench_args->tasks_dir, "Directory of task files")
+      ->capture_default_str();
+  bench->add_option("--scene", bench_args->scenes, "Task name (repeatable; default: every task)");
+  bench->add_option("--seconds", bench_args->seconds_per_case, "Timing budget per case")
+      ->capture_default_str();
+  bench->callback([bench_args, exit_code]() {
+    *exit_code = RunCommand([&]() { return RunSimBench(*bench_args); });
+  });
 }
 
 }  // namespace contactplan::cli

@@ -1,0 +1,182 @@
+#include "apps/bench_sim.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <functional>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "contactplan/io/error.h"
+#include "contactplan/sim/cqdc.h"
+#include "contactplan/sim/randomized.h"
+
+namespace contactplan::cli {
+namespace {
+
+struct Timing {
+  double median_us = 0.0, p90_us = 0.0;
+  int runs = 0;
+};
+
+// Times `call` repeatedly (after one warm-up call) for about `seconds`, at least `min_runs` times.
+Timing Measure(const std::function<void()>& call, double seconds, int min_runs) {
+  call();
+  std::vector<double> samples;
+  const auto start = std::chrono::steady_clock::now();
+  while (static_cast<int>(samples.size()) < min_runs ||
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() <
+             seconds) {
+    const auto t0 = std::chrono::steady_clock::now();
+    call();
+    samples.push_back(
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    if (samples.size() >= 200000) break;
+  }
+  std::sort(samples.begin(), samples.end());
+  Timing t;
+  t.runs = static_cast<int>(samples.size());
+  t.median_us = samples[samples.size() / 2];
+  t.p90_us = samples[std::min(samples.size() - 1, samples.size() * 9 / 10)];
+  return t;
+}
+
+Eigen::VectorXd PressingCommand(const model::Model& model) {
+  Eigen::VectorXd u = model.u_start();
+  for (int i = 0; i < u.size(); ++i) u[i] += 0.02 * ((i % 2 == 0) ? 1.0 : -1.0);
+  model.ClampCommand(u);
+  return u;
+}
+
+}  // namespace
+
+int RunSimBench(const SimBenchOptions& options) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> scenes = options.scenes;
+  if (!fs::is_directory(options.tasks_dir)) {
+    throw io::InputError(options.tasks_dir, "--tasks", "expected a directory of task files");
+  }
+  if (scenes.empty()) {
+    for (const auto& entry : fs::directory_iterator(options.tasks_dir)) {
+      if (entry.path().extension() == ".yaml") scenes.push_back(entry.path().stem().string());
+    }
+    std::sort(scenes.begin(), scenes.end());
+  }
+  nlohmann::json rows = nlohmann::json::array();
+  nlohmann::json ratios = nlohmann::json::array();
+  bool all_solved = true;
+  auto add = [&](const std::string& scene, const std::string& name, const Timing& t,
+                 nlohmann::json extra = nlohmann::json::object()) {
+    nlohmann::json row = {{"scene", scene},
+                          {"case", name},
+                          {"median_us", t.median_us},
+                          {"p90_us", t.p90_us},
+                          {"runs", t.runs}};
+    row.update(extra);
+    rows.push_back(row);
+    if (!options.json) {
+      std::cout << std::left << std::setw(26) << scene << std::setw(28) << name << std::right
+                << std::setw(12) << std::fixed << std::setprecision(2) << t.median_us
+                << std::setw(12) << t.p90_us << std::setw(9) << t.runs;
+      if (extra.contains("threads")) std::cout << "  threads " << extra["threads"];
+      std::cout << "\n";
+    }
+  };
+  if (!options.json) {
+    std::cout << std::left << std::setw(26) << "scene" << std::setw(28) << "case" << std::right
+              << std::setw(12) << "median_us" << std::setw(12) << "p90_us" << std::setw(9)
+              << "runs\n";
+  }
+  for (const std::string& scene : scenes) {
+    const std::string path = (fs::path(options.tasks_dir) / (scene + ".yaml")).string();
+    const auto model = model::Model::Load(model::ParseTaskFile(path, {"sim.mode=smoothed"}));
+    const Eigen::VectorXd q = model->q_start();
+    const Eigen::VectorXd u = PressingCommand(*model);
+    const double seconds = options.seconds_per_case;
+    const int runs = options.min_runs;
+
+    const sim::CqdcOptions smoothed_options = sim::CqdcOptions::FromTask(model->task());
+    sim::CqdcSimulator smoothed(model, smoothed_options);
+    all_solved &= smoothed.Step(q, u, true).status == sim::StepStatus::kSolved;
+    const Timing step = Measure([&]() { smoothed.Step(q, u, false); }, seconds, runs);
+    add(scene, "smoothed_step", step, {{"contacts", smoothed.problem().num_contacts()}});
+    const Timing step_derivatives = Measure([&]() { smoothed.Step(q, u, true); }, seconds, runs);
+    add(scene, "smoothed_step_derivatives", step_derivatives);
+
+    sim::CqdcOptions exact_options = smoothed_options;
+    exact_options.mode = model::StepMode::kExact;
+    sim::CqdcSimulator exact(model, exact_options);
+    all_solved &= exact.Step(q, u).status == sim::StepStatus::kSolved;
+    add(scene, "exact_step", Measure([&]() { exact.Step(q, u); }, seconds, runs));
+
+    // MuJoCo on the same model and state: position actuators at u, at rest.
+    const mjModel* m = model->mj();
+    mjData* d = mj_makeData(m);
+    std::vector<double> qpos(static_cast<size_t>(m->nq));
+    model->ToQpos(q, qpos.data());
+    auto reset = [&]() {
+      std::copy(qpos.begin(), qpos.end(), d->qpos);
+      std::fill(d->qvel, d->qvel + m->nv, 0.0);
+      for (int a = 0; a < m->nu; ++a) d->ctrl[a] = 0.0;
+      for (size_t k = 0; k < model->robot_joints().size(); ++k) {
+        for (int a = 0; a < m->nu; ++a) {
+          if (m->actuator_trntype[a] == mjTRN_JOINT &&
+              m->actuator_trnid[2 * a] == model->robot_joints()[k].joint_id) {
+            d->ctrl[a] = u[static_cast<int>(k)];
+          }
+        }
+      }
+    };
+    const Timing mujoco_step = Measure(
+        [&]() {
+          reset();
+          mj_step(m, d);
+        },
+        seconds, runs);
+    add(scene, "mujoco_step", mujoco_step);
+    std::vector<double> A(static_cast<size_t>(2 * m->nv + m->na) * (2 * m->nv + m->na));
+    std::vector<double> B(static_cast<size_t>(2 * m->nv + m->na) * std::max(1, m->nu));
+    reset();
+    mj_forward(m, d);
+    const Timing transition_fd = Measure(
+        [&]() {
+          mjd_transitionFD(m, d, 1e-6, 0, A.data(), m->nu > 0 ? B.data() : nullptr, nullptr,
+                           nullptr);
+        },
+        seconds, std::min(runs, 20));
+    add(scene, "mujoco_transition_fd", transition_fd);
+    mj_deleteData(d);
+
+    ratios.push_back({{"scene", scene},
+                      {"smoothed_step_derivatives_over_mujoco_step",
+                       step_derivatives.median_us / mujoco_step.median_us},
+                      {"transition_fd_over_smoothed_step_derivatives",
+                       transition_fd.median_us / step_derivatives.median_us}});
+
+    // Randomized smoothing, 100 samples of the exact step, on 1 and 2 threads.
+    sim::RandomizedSmoother smoother(model, exact_options);
+    sim::RandomizedOptions randomized;
+    randomized.samples = 100;
+    randomized.sigma = model->task().sim.randomized_sigma;
+    double t1 = 0.0;
+    for (int threads : {1, 2}) {
+      randomized.threads = threads;
+      const Timing t = Measure([&]() { smoother.Smooth(q, u, randomized); }, seconds, 5);
+      add(scene, "randomized_100", t, {{"threads", threads}});
+      if (threads == 1) {
+        t1 = t.median_us;
+      } else {
+        ratios.back()["randomized_speedup_2_threads"] = t1 / t.median_us;
+      }
+    }
+  }
+  if (options.json) {
+    std::cout << nlohmann::json({{"rows", rows}, {"ratios", ratios}}).dump(1) << "\n";
+  } else {
+    std::cout << "\nratios\n" << ratios.dump(1) << "\n";
+  }
+  return all_solved ? 0 : 1;
+}
+
+}  // namespace contactplan::cli

@@ -1,5 +1,11 @@
-add_library(contactplan_cli cli_common.cc cmd_info.cc cmd_sim.cc)
+add_library(contactplan_cli cli_common.cc cmd_info.cc cmd_sim.cc bench_sim.cc)
+target_compile_definitions(contactplan_cli PRIVATE CONTACTPLAN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(contactplan_cli PUBLIC contactplan_sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `conic` and `bench conic` (cmd_conic.h); the bench runs the CVXOPT peer script of the opt tests.
+target_sources(contactplan_cli PRIVATE cmd_conic.cc bench_conic.cc)
+target_link_libraries(contactplan_cli PUBLIC contactplan_opt)
+target_compile_definitions(contactplan_cli PRIVATE
+  CONTACTPLAN_CVXOPT_PEER="${PROJECT_SOURCE_DIR}/contactplan/opt/test/cvxopt_peer.py")
 
 add_executable(contactplan main.cc)
 target_compile_definitions(contactplan PRIVATE CONTACTPLAN_VERSION="${PROJECT_VERSION}")
@@ -15,4 +21,7 @@ if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(cli_test SOURCES test/cli_test.cc LIBS)
   target_compile_definitions(cli_test PRIVATE CONTACTPLAN_CLI="$<TARGET_FILE:contactplan>")
   add_dependencies(cli_test contactplan)
+  contactplan_add_test(cli_conic_test SOURCES test/cli_conic_test.cc LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(cli_conic_test PRIVATE CONTACTPLAN_CLI="$<TARGET_FILE:contactplan>")
+  add_dependencies(cli_conic_test contactplan)
 endif()

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "apps/cli_common.h"
+#include "apps/cmd_conic.h"
 #include "apps/cmd_info.h"
 #include "apps/cmd_sim.h"
 
@@ -13,6 +14,7 @@ int main(int argc, char** argv) {
   int exit_code = contactplan::cli::kExitSuccess;
   contactplan::cli::RegisterInfoCommand(&app, &exit_code);
   contactplan::cli::RegisterSimCommand(&app, &exit_code);
+  contactplan::cli::RegisterConicCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
+#include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -116,7 +117,8 @@ void ConeSet::Identity(Eigen::VectorXd* e) const {
 double ConeSet::MinEigenvalue(const Eigen::VectorXd& u) const {
   double result = kInf;
   if (nonnegative_ > 0) result = u.segment(zero_, nonnegative_).minCoeff();
-  for (const Block& b : soc_) result = std::min(result, SocMinEigenvalue(u.data() + b.offset, b.dim));
+  for (const Block& b : soc_)
+    result = std::min(result, SocMinEigenvalue(u.data() + b.offset, b.dim));
   for (size_t c = 0; c < psd_.size(); ++c) {
     const Block& b = psd_[c];
     Eigen::MatrixXd X(b.side, b.side);
@@ -127,29 +129,86 @@ double ConeSet::MinEigenvalue(const Eigen::VectorXd& u) const {
   return result;
 }
 
-void ConeSet::ShiftToInterior(Eigen::VectorXd* u, double margin) const {
+void ConeSet::ShiftToInterior(Eigen::VectorXd* u, double threshold, double target) const {
   if (nonnegative_ > 0) {
     auto seg = u->segment(zero_, nonnegative_);
     const double alpha = seg.minCoeff();
-    if (alpha < margin) seg.array() += 1.0 - alpha;
+    if (alpha < threshold) seg.array() += target - alpha;
   }
   for (const Block& b : soc_) {
     const double alpha = SocMinEigenvalue(u->data() + b.offset, b.dim);
-    if (alpha < margin) (*u)[b.offset] += 1.0 - alpha;
+    if (alpha < threshold) (*u)[b.offset] += target - alpha;
   }
   for (const Block& b : psd_) {
     Eigen::MatrixXd X(b.side, b.side);
     Smat(u->data() + b.offset, b.side, &X);
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(X, Eigen::EigenvaluesOnly);
     const double alpha = eig.eigenvalues()[0];
-    if (alpha < margin) {
+    if (alpha < threshold) {
       int k = b.offset;
       for (int j = 0; j < b.side; ++j) {
-        (*u)[k] += 1.0 - alpha;
+        (*u)[k] += target - alpha;
         k += b.side - j;
       }
     }
   }
+}
+
+void ConeSet::ProjectionJacobian(const Eigen::VectorXd& v, Eigen::SparseMatrix<double>* D) const {
+  std::vector<Eigen::Triplet<double>> trips;
+  for (int i = 0; i < zero_; ++i) trips.emplace_back(i, i, 1.0);
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) {
+    if (v[i] > 0.0) trips.emplace_back(i, i, 1.0);
+  }
+  for (const Block& b : soc_) {
+    const int o = b.offset, k = b.dim;
+    const double v0 = v[o];
+    const double r = v.segment(o + 1, k - 1).norm();
+    if (r <= v0) {
+      for (int i = 0; i < k; ++i) trips.emplace_back(o + i, o + i, 1.0);
+    } else if (r > -v0) {
+      const Eigen::VectorXd u = v.segment(o + 1, k - 1) / r;
+      const double ratio = v0 / r;
+      trips.emplace_back(o, o, 0.5);
+      for (int i = 1; i < k; ++i) {
+        trips.emplace_back(o, o + i, 0.5 * u[i - 1]);
+        trips.emplace_back(o + i, o, 0.5 * u[i - 1]);
+        for (int j = 1; j < k; ++j) {
+          const double value =
+              (i == j ? 0.5 * (1.0 + ratio) : 0.0) - 0.5 * ratio * u[i - 1] * u[j - 1];
+          if (value != 0.0) trips.emplace_back(o + i, o + j, value);
+        }
+      }
+    }
+  }
+  for (const Block& b : psd_) {
+    const int p = b.side;
+    Eigen::MatrixXd V(p, p), E(p, p);
+    Smat(v.data() + b.offset, p, &V);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(V);
+    const Eigen::VectorXd& th = eig.eigenvalues();
+    const Eigen::MatrixXd& Q = eig.eigenvectors();
+    Eigen::MatrixXd B(p, p);
+    for (int i = 0; i < p; ++i) {
+      for (int j = 0; j < p; ++j) {
+        const double pi = std::max(th[i], 0.0), pj = std::max(th[j], 0.0);
+        B(i, j) = th[i] != th[j] ? (pi - pj) / (th[i] - th[j]) : (th[i] > 0.0 ? 1.0 : 0.0);
+      }
+    }
+    Eigen::VectorXd unit = Eigen::VectorXd::Zero(b.dim), col(b.dim);
+    for (int c = 0; c < b.dim; ++c) {
+      unit.setZero();
+      unit[c] = 1.0;
+      Smat(unit.data(), p, &E);
+      const Eigen::MatrixXd T = Q * (B.cwiseProduct(Q.transpose() * E * Q)) * Q.transpose();
+      Svec(T, col.data());
+      for (int r = 0; r < b.dim; ++r) {
+        if (col[r] != 0.0) trips.emplace_back(b.offset + r, b.offset + c, col[r]);
+      }
+    }
+  }
+  D->resize(m_, m_);
+  D->setFromTriplets(trips.begin(), trips.end());
 }
 
 bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) {
@@ -169,9 +228,12 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
     double dot = 0.0;
     for (int i = 0; i < k; ++i) dot += sp[i] * zp[i];
     const double gamma = std::sqrt(0.5 * (1.0 + dot / (s_norm * z_norm)));
+    // w̄ = (s̄ + J z̄)/(2γ), then v = (w̄ + e)/√(2(w̄₀ + 1)) stored in w_.
     double* w = w_.data() + o;
-    w[0] = (sp[0] / s_norm + zp[0] / z_norm) / (2.0 * gamma);
-    for (int i = 1; i < k; ++i) w[i] = (sp[i] / s_norm - zp[i] / z_norm) / (2.0 * gamma);
+    const double wbar0 = (sp[0] / s_norm + zp[0] / z_norm) / (2.0 * gamma);
+    const double v_scale = 1.0 / std::sqrt(2.0 * (wbar0 + 1.0));
+    w[0] = (wbar0 + 1.0) * v_scale;
+    for (int i = 1; i < k; ++i) w[i] = (sp[i] / s_norm - zp[i] / z_norm) / (2.0 * gamma) * v_scale;
     const double eta = std::sqrt(s_norm / z_norm);
     eta_[c] = eta;
     double t = 0.0;
@@ -206,3 +268,239 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
   return true;
 }
 
+void ConeSet::ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  const bool inverse = kind == ScalingKind::kWinv || kind == ScalingKind::kWinvT;
+  out->head(zero_).setZero();
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) {
+    (*out)[i] = inverse ? v[i] / w_[i] : v[i] * w_[i];
+  }
+  for (size_t c = 0; c < soc_.size(); ++c) {
+    const int o = soc_[c].offset, k = soc_[c].dim;
+    const double* w = w_.data() + o;
+    const double* vp = v.data() + o;
+    double* op = out->data() + o;
+    if (!inverse) {
+      // η (2 v vᵀ − J) x.
+      double t = 0.0;
+      for (int i = 0; i < k; ++i) t += w[i] * vp[i];
+      const double eta = eta_[c];
+      op[0] = eta * (2.0 * w[0] * t - vp[0]);
+      for (int i = 1; i < k; ++i) op[i] = eta * (2.0 * w[i] * t + vp[i]);
+    } else {
+      // η⁻¹ (2 J v vᵀ J − J) x.
+      double t = w[0] * vp[0];
+      for (int i = 1; i < k; ++i) t -= w[i] * vp[i];
+      const double inv_eta = 1.0 / eta_[c];
+      op[0] = inv_eta * (2.0 * w[0] * t - vp[0]);
+      for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + vp[i]);
+    }
+  }
+  for (size_t c = 0; c < psd_.size(); ++c) {
+    const Block& b = psd_[c];
+    PsdScaling& sc = psd_scaling_[c];
+    Smat(v.data() + b.offset, b.side, &sc.work1);
+    // out = Mᵀ X M with M = R, Rᵀ, R⁻¹, R⁻ᵀ for W, Wᵀ, W⁻¹, W⁻ᵀ.
+    switch (kind) {
+      case ScalingKind::kW:
+        sc.work2.noalias() = sc.work1 * sc.R;
+        sc.work3.noalias() = sc.R.transpose() * sc.work2;
+        break;
+      case ScalingKind::kWt:
+        sc.work2.noalias() = sc.work1 * sc.R.transpose();
+        sc.work3.noalias() = sc.R * sc.work2;
+        break;
+      case ScalingKind::kWinv:
+        sc.work2.noalias() = sc.work1 * sc.Rinv;
+        sc.work3.noalias() = sc.Rinv.transpose() * sc.work2;
+        break;
+      case ScalingKind::kWinvT:
+        sc.work2.noalias() = sc.work1 * sc.Rinv.transpose();
+        sc.work3.noalias() = sc.Rinv * sc.work2;
+        break;
+    }
+    Svec(sc.work3, out->data() + b.offset);
+  }
+}
+
+void ConeSet::ApplyW(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  ApplyScaling(ScalingKind::kW, v, out);
+}
+void ConeSet::ApplyWt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  ApplyScaling(ScalingKind::kWt, v, out);
+}
+void ConeSet::ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  ApplyScaling(ScalingKind::kWinv, v, out);
+}
+void ConeSet::ApplyWinvT(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  ApplyScaling(ScalingKind::kWinvT, v, out);
+}
+
+void ConeSet::ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  out->head(zero_).setZero();
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = v[i] * w_[i] * w_[i];
+  for (size_t c = 0; c < soc_.size(); ++c) {
+    // W² x with W = η (2 v vᵀ − J), applied twice.
+    const int o = soc_[c].offset, k = soc_[c].dim;
+    const double* w = w_.data() + o;
+    const double* vp = v.data() + o;
+    double* op = out->data() + o;
+    const double eta = eta_[c];
+    double t = 0.0;
+    for (int i = 0; i < k; ++i) t += w[i] * vp[i];
+    op[0] = eta * (2.0 * w[0] * t - vp[0]);
+    for (int i = 1; i < k; ++i) op[i] = eta * (2.0 * w[i] * t + vp[i]);
+    t = 0.0;
+    for (int i = 0; i < k; ++i) t += w[i] * op[i];
+    op[0] = eta * (2.0 * w[0] * t - op[0]);
+    for (int i = 1; i < k; ++i) op[i] = eta * (2.0 * w[i] * t + op[i]);
+  }
+  for (size_t c = 0; c < psd_.size(); ++c) {
+    // H(X) = Q X Q with Q = R Rᵀ.
+    const Block& b = psd_[c];
+    PsdScaling& sc = psd_scaling_[c];
+    Smat(v.data() + b.offset, b.side, &sc.work1);
+    sc.work2.noalias() = sc.R.transpose() * sc.work1;
+    sc.work3.noalias() = sc.work2 * sc.R;
+    sc.work2.noalias() = sc.R * sc.work3;
+    sc.work3.noalias() = sc.work2 * sc.R.transpose();
+    Svec(sc.work3, out->data() + b.offset);
+  }
+}
+
+void ConeSet::JordanProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                            Eigen::VectorXd* out) const {
+  out->head(zero_).setZero();
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = u[i] * v[i];
+  for (const Block& b : soc_) {
+    const int o = b.offset, k = b.dim;
+    double dot = 0.0;
+    for (int i = 0; i < k; ++i) dot += u[o + i] * v[o + i];
+    for (int i = 1; i < k; ++i) (*out)[o + i] = u[o] * v[o + i] + v[o] * u[o + i];
+    (*out)[o] = dot;
+  }
+  for (size_t c = 0; c < psd_.size(); ++c) {
+    const Block& b = psd_[c];
+    PsdScaling& sc = psd_scaling_[c];
+    Smat(u.data() + b.offset, b.side, &sc.work1);
+    Smat(v.data() + b.offset, b.side, &sc.work2);
+    sc.work3.noalias() = 0.5 * sc.work1 * sc.work2;
+    sc.work3 += sc.work3.transpose().eval();
+    Svec(sc.work3, out->data() + b.offset);
+  }
+}
+
+void ConeSet::LambdaSquared(Eigen::VectorXd* out) const { JordanProduct(lambda_, lambda_, out); }
+
+void ConeSet::LambdaDivide(const Eigen::VectorXd& r, Eigen::VectorXd* out) const {
+  out->head(zero_).setZero();
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = r[i] / lambda_[i];
+  for (const Block& b : soc_) {
+    // L(λ) x = r with L(λ) = [λ₀ λ₁ᵀ; λ₁ λ₀ I]: x₀ = (λ₀ r₀ − λ₁ᵀ r₁) / ρ, x₁ = (r₁ − x₀ λ₁) / λ₀.
+    const int o = b.offset, k = b.dim;
+    const double* l = lambda_.data() + o;
+    const double rho = SocResidual(l, k);
+    double dot = 0.0;
+    for (int i = 1; i < k; ++i) dot += l[i] * r[o + i];
+    const double x0 = (l[0] * r[o] - dot) / rho;
+    for (int i = 1; i < k; ++i) (*out)[o + i] = (r[o + i] - x0 * l[i]) / l[0];
+    (*out)[o] = x0;
+  }
+  for (size_t c = 0; c < psd_.size(); ++c) {
+    // (Λ X + X Λ) / 2 = R  ⇔  X_ij = 2 R_ij / (λ_i + λ_j); svec scaling is entrywise.
+    const Block& b = psd_[c];
+    const Eigen::VectorXd& lam = psd_scaling_[c].lambda;
+    int k = b.offset;
+    for (int j = 0; j < b.side; ++j) {
+      for (int i = j; i < b.side; ++i, ++k) (*out)[k] = 2.0 * r[k] / (lam[i] + lam[j]);
+    }
+  }
+}
+
+double ConeSet::StepLength(const Eigen::VectorXd& d, double alpha_max) const {
+  double alpha = alpha_max;
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) {
+    if (d[i] < 0.0) alpha = std::min(alpha, -lambda_[i] / d[i]);
+  }
+  for (const Block& b : soc_) {
+    const int o = b.offset, k = b.dim;
+    const double* l = lambda_.data() + o;
+    const double* dp = d.data() + o;
+    double b_coef = l[0] * dp[0];
+    for (int i = 1; i < k; ++i) b_coef -= l[i] * dp[i];
+    alpha = std::min(alpha, FirstPositiveRoot(SocResidual(dp, k), 2.0 * b_coef, SocResidual(l, k)));
+  }
+  for (size_t c = 0; c < psd_.size(); ++c) {
+    // Λ + α D ⪰ 0  ⇔  I + α Λ^{−1/2} D Λ^{−1/2} ⪰ 0.
+    const Block& b = psd_[c];
+    PsdScaling& sc = psd_scaling_[c];
+    Smat(d.data() + b.offset, b.side, &sc.work1);
+    const Eigen::VectorXd inv_sqrt = sc.lambda.array().rsqrt();
+    sc.work1 = inv_sqrt.asDiagonal() * sc.work1 * inv_sqrt.asDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(sc.work1, Eigen::EigenvaluesOnly);
+    const double min_eig = eig.eigenvalues()[0];
+    if (min_eig < 0.0) alpha = std::min(alpha, -1.0 / min_eig);
+  }
+  return alpha;
+}
+
+void ConeSet::ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const {
+  const int n = static_cast<int>(A.cols());
+  for (int j = 0; j < n; ++j) {
+    const double* a = A.col(j).data();
+    double* g = G->col(j).data() - zero_;
+    for (int i = zero_; i < zero_ + nonnegative_; ++i) g[i] = a[i] / w_[i];
+    for (size_t c = 0; c < soc_.size(); ++c) {
+      const int o = soc_[c].offset, k = soc_[c].dim;
+      const double* w = w_.data() + o;
+      double t = w[0] * a[o];
+      for (int i = 1; i < k; ++i) t -= w[i] * a[o + i];
+      const double inv_eta = 1.0 / eta_[c];
+      g[o] = inv_eta * (2.0 * w[0] * t - a[o]);
+      for (int i = 1; i < k; ++i) g[o + i] = inv_eta * (-2.0 * w[i] * t + a[o + i]);
+    }
+    for (size_t c = 0; c < psd_.size(); ++c) {
+      const Block& b = psd_[c];
+      PsdScaling& sc = psd_scaling_[c];
+      Smat(a + b.offset, b.side, &sc.work1);
+      sc.work2.noalias() = sc.work1 * sc.Rinv.transpose();
+      sc.work3.noalias() = sc.Rinv * sc.work2;
+      Svec(sc.work3, g + b.offset);
+    }
+  }
+}
+
+void ConeSet::SecondOrderHBlock(int c, Eigen::MatrixXd* H) const {
+  const Block& block = soc_[c];
+  const int k = block.dim;
+  H->resize(k, k);
+  const Eigen::Map<const Eigen::VectorXd> w(w_.data() + block.offset, k);
+  Eigen::MatrixXd W = 2.0 * w * w.transpose();
+  W(0, 0) -= 1.0;
+  for (int i = 1; i < k; ++i) W(i, i) += 1.0;
+  H->noalias() = eta_[c] * eta_[c] * W * W;
+}
+
+void ConeSet::PsdHBlock(int c, Eigen::MatrixXd* H) const {
+  // H(X) = Q X Q, Q = R Rᵀ: the svec basis element of (i, j) maps to
+  // q_i q_iᵀ (i = j) or (q_i q_jᵀ + q_j q_iᵀ) / √2 (i ≠ j).
+  const Block& block = psd_[c];
+  H->resize(block.dim, block.dim);
+  const PsdScaling& sc = psd_scaling_[c];
+  const int p = block.side;
+  const Eigen::MatrixXd Q = sc.R * sc.R.transpose();
+  Eigen::MatrixXd X(p, p);
+  int col = 0;
+  for (int j = 0; j < p; ++j) {
+    for (int i = j; i < p; ++i, ++col) {
+      if (i == j) {
+        X.noalias() = Q.col(i) * Q.col(i).transpose();
+      } else {
+        X.noalias() =
+            (Q.col(i) * Q.col(j).transpose() + Q.col(j) * Q.col(i).transpose()) / std::sqrt(2.0);
+      }
+      Svec(X, H->col(col).data());
+    }
+  }
+}
+
+}  // namespace contactplan::opt

@@ -4,19 +4,21 @@
 //
 //   K = {0}^z × R₊^l × Q^{q_1} × … × S₊^{p_1} × …
 //
-// (rotated cones are mapped to Q by the solver before they get here). Each cone carries the Euclidean
-// Jordan algebra used by the Nesterov–Todd method:
+// (rotated cones are mapped to Q by the solver before they get here). Each cone carries the
+// Euclidean Jordan algebra used by the Nesterov–Todd method:
 //
 //   R₊:  u ∘ v = (u_i v_i),                 e = 1,           degree 1 per row
 //   Q:   u ∘ v = (uᵀv, u₀ v₁ + v₀ u₁),      e = (1, 0),      degree 1 per cone
 //   S₊:  U ∘ V = (UV + VU) / 2 (on svec),   e = svec(I),     degree p per cone
 //
-// Nesterov–Todd scaling W for s, z ∈ int K: W z = W⁻ᵀ s = λ (the scaled point); H = WᵀW maps z to s.
+// Nesterov–Todd scaling W for s, z ∈ int K: W z = W⁻ᵀ s = λ (the scaled point); H = WᵀW maps z to
+// s.
 //
 //   R₊:  W = diag(√(s_i / z_i)),  λ_i = √(s_i z_i).
 //   Q:   with J = diag(1, −I), s̄ = s / √(sᵀJs), z̄ = z / √(zᵀJz), γ = √((1 + s̄ᵀz̄) / 2),
-//        w̄ = (s̄ + J z̄) / (2γ) (so w̄ᵀJw̄ = 1) and η = (sᵀJs / zᵀJz)^{1/4}:
-//        W = Wᵀ = η (2 w̄ w̄ᵀ − J),  W⁻¹ = η⁻¹ (2 J w̄ w̄ᵀ J − J).
+//        w̄ = (s̄ + J z̄) / (2γ) (so w̄ᵀJw̄ = 1), η = (sᵀJs / zᵀJz)^{1/4} and
+//        v = (w̄ + e) / √(2(w̄₀ + 1)) (vᵀJv = 1):
+//        W = Wᵀ = η (2 v vᵀ − J),  W⁻¹ = η⁻¹ (2 J v vᵀ J − J),  H = W² = η² (2 w̄ w̄ᵀ − J).
 //   S₊:  with S = L_s L_sᵀ, Z = L_z L_zᵀ (Cholesky) and L_zᵀ L_s = U Λ Vᵀ (SVD):
 //        R = L_s V Λ^{−1/2}, R⁻¹ = Λ^{−1/2} Uᵀ L_zᵀ,  W(X) = Rᵀ X R,  Wᵀ(X) = R X Rᵀ,
 //        so that W(Z) = W⁻ᵀ(S) = Λ (λ is diagonal in the scaled frame).
@@ -26,6 +28,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <vector>
 
 namespace contactplan::opt {
@@ -56,8 +59,15 @@ class ConeSet {
   void Identity(Eigen::VectorXd* e) const;
   // Smallest eigenvalue of u over all cones (+∞ when K has no nonzero cones).
   double MinEigenvalue(const Eigen::VectorXd& u) const;
-  // u ← u + (1 − λ_min(u))·e on each cone where λ_min(u) < `margin` (Clarabel's shift to the interior).
-  void ShiftToInterior(Eigen::VectorXd* u, double margin) const;
+  // u ← u + (target − λ_min(u))·e on each cone where λ_min(u) < threshold (the nonnegative orthant
+  // counts as one cone); threshold ≤ target.
+  void ShiftToInterior(Eigen::VectorXd* u, double threshold, double target) const;
+
+  // DΠ_K*(v): Jacobian of the projection onto the dual cone (the zero cone's dual is R, Π =
+  // identity) as a block-diagonal m×m matrix. R₊: 1 if v_i > 0 else 0. Q: I if v ∈ Q, 0 if v ∈ −Q,
+  // else ½[1, ūᵀ; ū, (1 + v₀/‖v₁‖) I − (v₀/‖v₁‖) ūūᵀ] (ū = v₁/‖v₁‖). S₊: with V = Q diag(θ) Qᵀ, dV
+  // ↦ Q (B ∘ (Qᵀ dV Q)) Qᵀ, B_ij = (θ_i⁺ − θ_j⁺)/(θ_i − θ_j) (1 or 0 where θ_i = θ_j).
+  void ProjectionJacobian(const Eigen::VectorXd& v, Eigen::SparseMatrix<double>* D) const;
 
   // Computes the NT scaling of (s, z); false if either is not strictly interior.
   bool UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z);
@@ -71,7 +81,8 @@ class ConeSet {
   void ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
 
   // out = u ∘ v (the Jordan product); out = λ ∘ λ; out = λ \ r (solves λ ∘ out = r).
-  void JordanProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void JordanProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
+                     Eigen::VectorXd* out) const;
   void LambdaSquared(Eigen::VectorXd* out) const;
   void LambdaDivide(const Eigen::VectorXd& r, Eigen::VectorXd* out) const;
 
@@ -80,8 +91,12 @@ class ConeSet {
 
   // G = W⁻ᵀ A_I for the rows I of the nonzero cones (A has m rows; G has m − z rows).
   void ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const;
-  // Dense H block of second-order or PSD cone `block` (dim × dim).
-  void HBlock(const Block& block, Eigen::MatrixXd* H) const;
+  // Dense H block (dim × dim) of second-order cone `c` / PSD cone `c` (indices into the block
+  // lists).
+  void SecondOrderHBlock(int c, Eigen::MatrixXd* H) const;
+  void PsdHBlock(int c, Eigen::MatrixXd* H) const;
+  // H_ii of nonnegative row i (w_i²).
+  double NonnegativeH(int i) const { return w_[i] * w_[i]; }
 
   // svec / smat for a side-p PSD cone (lower triangle by columns, off-diagonals scaled by √2).
   static void Smat(const double* v, int p, Eigen::MatrixXd* X);
@@ -98,8 +113,8 @@ class ConeSet {
 
   int m_ = 0, zero_ = 0, nonnegative_ = 0, degree_ = 0;
   std::vector<Block> soc_, psd_;
-  Eigen::VectorXd w_;       // R₊: √(s/z); Q: w̄ (per cone, at the cone's rows).
-  std::vector<double> eta_; // Q: η per cone.
+  Eigen::VectorXd w_;        // R₊: √(s/z); Q: v (per cone, at the cone's rows).
+  std::vector<double> eta_;  // Q: η per cone.
   mutable std::vector<PsdScaling> psd_scaling_;  // Work matrices are scratch for const methods.
   Eigen::VectorXd lambda_;
 };

@@ -66,7 +66,8 @@ struct FieldError {
 // Line (1-based) of the last character before byte `offset` that is not white space.
 int LineBefore(std::string_view text, size_t offset) {
   offset = std::min(offset, text.size());
-  while (offset > 0 && std::string_view(" \t\r\n").find(text[offset - 1]) != std::string_view::npos) {
+  while (offset > 0 &&
+         std::string_view(" \t\r\n").find(text[offset - 1]) != std::string_view::npos) {
     --offset;
   }
   if (offset > 0) --offset;
@@ -365,7 +366,8 @@ Eigen::SparseMatrix<double> Triplets(const json& value, const Path& path, Eigen:
   Object(value, path);
   CheckKeys(value, path, {"rows", "cols", "values"});
   const json& row_list = Array(Required(value, path, "rows", "row indices"), Child(path, "rows"));
-  const json& col_list = Array(Required(value, path, "cols", "column indices"), Child(path, "cols"));
+  const json& col_list =
+      Array(Required(value, path, "cols", "column indices"), Child(path, "cols"));
   const json& value_list = Array(Required(value, path, "values", "entries"), Child(path, "values"));
   if (col_list.size() != row_list.size() || value_list.size() != row_list.size()) {
     throw FieldError{path, "expected rows, cols and values of equal length, found " +
@@ -380,13 +382,12 @@ Eigen::SparseMatrix<double> Triplets(const json& value, const Path& path, Eigen:
   order.reserve(nnz);
   for (size_t k = 0; k < nnz; ++k) {
     const Path row_path = Element(Child(path, "rows"), k);
-    const int row = static_cast<int>(Integer(row_list[k], row_path, 0, rows - 1,
-                                             "an integer row index in [0, " +
-                                                 std::to_string(rows) + ")"));
-    const int col = static_cast<int>(Integer(col_list[k], Element(Child(path, "cols"), k), 0,
-                                             cols - 1,
-                                             "an integer column index in [0, " +
-                                                 std::to_string(cols) + ")"));
+    const int row =
+        static_cast<int>(Integer(row_list[k], row_path, 0, rows - 1,
+                                 "an integer row index in [0, " + std::to_string(rows) + ")"));
+    const int col =
+        static_cast<int>(Integer(col_list[k], Element(Child(path, "cols"), k), 0, cols - 1,
+                                 "an integer column index in [0, " + std::to_string(cols) + ")"));
     const double x = FiniteNumber(value_list[k], Element(Child(path, "values"), k));
     if (upper && row > col) {
       throw FieldError{row_path, "expected row ≤ col (the upper triangle), found row " +

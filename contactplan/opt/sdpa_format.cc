@@ -43,8 +43,8 @@ bool IsHeaderSeparator(char ch) {
   return IsSpace(ch) || ch == '{' || ch == '}' || ch == '(' || ch == ')' || ch == ',';
 }
 
-// Splits `line` into words. On header lines, `{ } ( ) ,` also separate words and a word starting with
-// `=`, `"` or `*` ends the line (a trailing annotation).
+// Splits `line` into words. On header lines, `{ } ( ) ,` also separate words, and a word
+// starting with `=`, `"` or `*` ends the line (a trailing annotation).
 std::vector<std::string_view> Words(std::string_view line, bool header) {
   std::vector<std::string_view> words;
   size_t pos = 0;
@@ -86,6 +86,13 @@ bool ParseFiniteDouble(std::string_view word, double* value) {
 }
 
 std::string Quoted(std::string_view word) { return "'" + std::string(word) + "'"; }
+
+// Shortest text that reads back as `value`.
+std::string FormatNumber(double value) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof(buffer), value);
+  return std::string(buffer, result.ptr);
+}
 
 class SdpaParser {
  public:
@@ -147,8 +154,9 @@ class SdpaParser {
     int64_t value = 0;
     if (words.empty() || !ParseInt(words[0], &value) || value <= 0 ||
         value > std::numeric_limits<int>::max()) {
-      Fail(field, "expected a positive integer (" + what + "), found " +
-                      (words.empty() ? std::string("nothing") : Quoted(words[0])),
+      Fail(field,
+           "expected a positive integer (" + what + "), found " +
+               (words.empty() ? std::string("nothing") : Quoted(words[0])),
            line);
     }
     if (words.size() > 1) {
@@ -162,8 +170,8 @@ class SdpaParser {
     const auto words = NextHeaderLine("block_sizes", "the block sizes", &line);
     if (static_cast<int64_t>(words.size()) != num_blocks) {
       Fail("block_sizes",
-           "expected nblocks = " + std::to_string(num_blocks) + " block sizes on this line, found " +
-               std::to_string(words.size()),
+           "expected nblocks = " + std::to_string(num_blocks) +
+               " block sizes on this line, found " + std::to_string(words.size()),
            line);
     }
     int64_t total_rows = 0;
@@ -195,9 +203,8 @@ class SdpaParser {
     Eigen::VectorXd c(m);
     for (int i = 0; i < m; ++i) {
       if (!ParseFiniteDouble(words[i], &c[i])) {
-        Fail("c[" + std::to_string(i + 1) + "]", "expected a finite number, found " +
-                                                     Quoted(words[i]),
-             line);
+        Fail("c[" + std::to_string(i + 1) + "]",
+             "expected a finite number, found " + Quoted(words[i]), line);
       }
     }
     return c;
@@ -226,8 +233,8 @@ class SdpaParser {
       }
       Entry entry{};
       entry.line = line.number;
-      entry.matrix = ParseIndex(words[0], "entry.matrix", 0, m, "0.." + std::to_string(m),
-                                line.number);
+      entry.matrix =
+          ParseIndex(words[0], "entry.matrix", 0, m, "0.." + std::to_string(m), line.number);
       entry.block = ParseIndex(words[1], "entry.block", 1, num_blocks,
                                "1.." + std::to_string(num_blocks), line.number) -
                     1;
@@ -263,10 +270,9 @@ class SdpaParser {
       return;
     }
     const Entry& first = entries_[it->second];
-    const std::string where = "F" + std::to_string(entry.matrix) + " block " +
-                              std::to_string(entry.block + 1) + " entry (" +
-                              std::to_string(first.row + 1) + ", " + std::to_string(first.col + 1) +
-                              ")";
+    const std::string where =
+        "F" + std::to_string(entry.matrix) + " block " + std::to_string(entry.block + 1) +
+        " entry (" + std::to_string(first.row + 1) + ", " + std::to_string(first.col + 1) + ")";
     if (first.swapped == entry.swapped) {
       Fail("entry", where + " given twice (first on line " + std::to_string(first.line) + ")",
            entry.line);
@@ -274,8 +280,8 @@ class SdpaParser {
     if (first.value != entry.value) {
       Fail("entry",
            "non-symmetric matrix: " + where + " and its mirror differ (" +
-               std::to_string(first.value) + " on line " + std::to_string(first.line) + ", " +
-               std::to_string(entry.value) + " here)",
+               FormatNumber(first.value) + " on line " + std::to_string(first.line) + ", " +
+               FormatNumber(entry.value) + " here)",
            entry.line);
     }
   }

@@ -62,11 +62,16 @@ CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
 }
 
 void CqdcSimulator::FillContactRows(const contact::ContactSet& contacts,
+                                    const std::vector<int>& indices,
                                     Eigen::Ref<Eigen::MatrixXd> Jc) const {
   const int rows = problem_.rows_per_contact();
   const int offset = frozen_objects_ ? model_->nv_o() : 0;
-  for (size_t k = 0; k < used_contacts_.size(); ++k) {
-    const contact::Contact& c = contacts[used_contacts_[k]];
+  for (size_t k = 0; k < indices.size(); ++k) {
+    if (indices[k] < 0) {
+      Jc.middleRows(rows * k, rows).setZero();
+      continue;
+    }
+    const contact::Contact& c = contacts[indices[k]];
     const auto J = c.J_c.middleCols(offset, num_decision_);
     Jc.row(rows * k) = c.n_W.transpose() * J;
     Jc.row(rows * k + 1) = c.t1_W.transpose() * J;
@@ -118,7 +123,7 @@ void CqdcSimulator::BuildProblem(const Eigen::Ref<const Eigen::VectorXd>& q) {
     problem_.phi[k] = contacts_[used_contacts_[k]].phi;
     problem_.mu[k] = contacts_[used_contacts_[k]].mu;
   }
-  FillContactRows(contacts_, problem_.Jc);
+  FillContactRows(contacts_, used_contacts_, problem_.Jc);
 }
 
 bool CqdcSimulator::Solve() {
@@ -240,27 +245,38 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   }
   tangent_q_.dJc.clear();
   if (options_.include_dJ_dq) {
-    // ∂Jc/∂δ_j by central differences of the contact rows, with the contact set held fixed.
+    // ∂Jc/∂δ_j by central differences of the contact rows. Each contact is matched in the
+    // perturbed set by its geom pair and nearest witness point (narrow phases may reorder points).
     tangent_q_.dJc.assign(nv, Eigen::MatrixXd::Zero(problem_.Jc.rows(), num_decision_));
-    Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_),
-        J_minus(problem_.Jc.rows(), num_decision_);
+    Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_);
+    Eigen::MatrixXd J_minus(problem_.Jc.rows(), num_decision_);
     Eigen::VectorXd q_moved(nq), direction(nv);
     const double step = options_.dJ_dq_step;
+    std::vector<int> matched(used_contacts_.size());
     for (int j = 0; j < nv; ++j) {
       direction.setZero();
       direction[j] = 1.0;
-      bool matched = true;
       for (int sign : {1, -1}) {
         model_->Integrate(q, direction, sign * step, q_moved);
         data_.SetConfiguration(q_moved);
         query_->Compute(&data_, &perturbed_contacts_, true);
-        if (perturbed_contacts_.size() != contacts_.size()) {
-          matched = false;
-          break;
+        for (size_t k = 0; k < used_contacts_.size(); ++k) {
+          const contact::Contact& c = contacts_[used_contacts_[k]];
+          matched[k] = -1;
+          double best = 100.0 * step;  // Farther than any smooth motion of a witness point.
+          for (int i = 0; i < perturbed_contacts_.size(); ++i) {
+            const contact::Contact& p = perturbed_contacts_[i];
+            if (p.geom_a != c.geom_a || p.geom_b != c.geom_b) continue;
+            const double distance = (p.p_WB - c.p_WB).norm();
+            if (distance < best) {
+              best = distance;
+              matched[k] = i;
+            }
+          }
         }
-        FillContactRows(perturbed_contacts_, sign > 0 ? J_plus : J_minus);
+        FillContactRows(perturbed_contacts_, matched, sign > 0 ? J_plus : J_minus);
       }
-      if (matched) tangent_q_.dJc[static_cast<size_t>(j)] = (J_plus - J_minus) / (2 * step);
+      tangent_q_.dJc[static_cast<size_t>(j)] = (J_plus - J_minus) / (2 * step);
     }
     data_.SetConfiguration(q);
   }

@@ -98,8 +98,10 @@ class CqdcSimulator {
   // Solves problem_; fills result_.v, lambda, status. Returns whether derivatives are available.
   bool Solve();
   void ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q);
-  // The contact-frame Jacobian rows of the candidates in contacts_ (n_c (1 + d) × decision vars).
-  void FillContactRows(const contact::ContactSet& contacts, Eigen::Ref<Eigen::MatrixXd> Jc) const;
+  // The contact-frame Jacobian rows of contacts[indices[k]] (zero rows where indices[k] < 0),
+  // n_c (1 + d) × decision variables.
+  void FillContactRows(const contact::ContactSet& contacts, const std::vector<int>& indices,
+                       Eigen::Ref<Eigen::MatrixXd> Jc) const;
   // Derivatives of v* and λ along the tangent (dispatch on mode).
   bool Differentiate(const StepProblemTangent& tangent, StepDerivatives* derivatives);
 

@@ -259,7 +259,7 @@ TEST(CqdcStatus, IterationCapIsReportedNotHidden) {
   const auto model = LoadTask("allegro_hand_ball");
   CqdcOptions options = CqdcOptions::FromTask(model->task());
   options.barrier.max_newton_iterations = 1;
-  options.barrier.kappa_continuation = false;
+  options.barrier.continuation = ContinuationMode::kNever;
   CqdcSimulator simulator(model, options);
   const StepResult step = simulator.Step(model->q_start(), PressingCommand(*model, 0.05), true);
   EXPECT_NE(step.status, StepStatus::kSolved);

@@ -1,0 +1,121 @@
+// `contactplan conic`: exit 0 solved, 1 not solved, 2 bad input with file and line; --json fields.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+struct CliRun {
+  int exit_code;
+  std::string output;  // stdout and stderr together.
+};
+
+CliRun RunCli(const std::string& args) {
+  const std::string command = std::string(CONTACTPLAN_CLI) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return {-1, "popen failed"};
+  std::string output;
+  std::array<char, 4096> buffer;
+  size_t n;
+  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+// min x s.t. [[x, 1], [1, x]] ⪰ 0: the optimum is x = 1 (the matrix's eigenvalues are x ± 1).
+const char* const kTinySdp =
+    "1\n"
+    "1\n"
+    "2\n"
+    "1.0\n"
+    "0 1 1 2 -1.0\n"
+    "1 1 1 1 1.0\n"
+    "1 1 2 2 1.0\n";
+
+class CliConicTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() /
+           ("contactplan_cli_conic_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(dir_);
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  std::string Write(const std::string& name, const std::string& text) {
+    const std::string path = (dir_ / name).string();
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(CliConicTest, SolvesASdpaFileAndPrintsTheDocumentedJson) {
+  const CliRun run = RunCli("conic --json " + Write("tiny.dat-s", kTinySdp));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output);
+  EXPECT_EQ(j.at("status"), "solved");
+  EXPECT_NEAR(j.at("primal_objective").get<double>(), 1.0, 1e-7);
+  EXPECT_NEAR(j.at("dual_objective").get<double>(), 1.0, 1e-7);
+  EXPECT_LE(j.at("gap").get<double>(), 1e-7);
+  EXPECT_GE(j.at("iterations").get<int>(), 1);
+  EXPECT_GE(j.at("time_s").get<double>(), 0.0);
+  EXPECT_EQ(j.size(), 6u);
+}
+
+TEST_F(CliConicTest, TextOutputNamesStatusObjectivesGapIterationsAndTime) {
+  const CliRun run = RunCli("conic --tol 1e-9 --max-iter 50 " + Write("tiny.dat-s", kTinySdp));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  for (const char* word : {"status      solved", "primal", "dual", "gap", "iterations", "time"}) {
+    EXPECT_NE(run.output.find(word), std::string::npos) << word << " in\n" << run.output;
+  }
+}
+
+TEST_F(CliConicTest, InfeasibleJsonProblemExitsOne) {
+  // x ≤ −1 and x ≥ 0 (rows: s = −1 − x ≥ 0, s = x ≥ 0).
+  const CliRun run =
+      RunCli("conic --json " +
+             Write("infeasible.json",
+                   "{\"c\": [1], \"A\": {\"rows\": [0, 1], \"cols\": [0, 0], \"values\": [1, -1]},"
+                   " \"b\": [-1, 0], \"cones\": {\"nonnegative\": 2}}\n"));
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_EQ(nlohmann::json::parse(run.output).at("status"), "primal_infeasible");
+}
+
+TEST_F(CliConicTest, MalformedFilesExitTwoNamingFileAndLine) {
+  struct Case {
+    const char* name;
+    std::string text;
+    std::string location;  // "FILE:LINE" suffix expected in the message.
+  };
+  const Case cases[] = {
+      {"truncated.dat-s", "1\n1\n", "truncated.dat-s:2:"},
+      {"counts.dat-s", "1\n2\n2\n1.0\n", "counts.dat-s:3:"},
+      {"asymmetric.dat-s", std::string(kTinySdp) + "0 1 2 1 -2.0\n", "asymmetric.dat-s:8:"},
+      {"nan.dat-s", "1\n1\n2\nnan\n", "nan.dat-s:4:"},
+      {"bad.json", "{\"c\": [1],\n \"b\": [1,, 2]}\n", "bad.json:2:"},
+  };
+  for (const Case& c : cases) {
+    const CliRun run = RunCli("conic " + Write(c.name, c.text));
+    EXPECT_EQ(run.exit_code, 2) << c.name << "\n" << run.output;
+    EXPECT_NE(run.output.find(c.location), std::string::npos) << c.name << "\n" << run.output;
+  }
+}
+
+TEST_F(CliConicTest, BadArgumentsExitTwo) {
+  EXPECT_EQ(RunCli("conic " + Write("problem.txt", "")).exit_code, 2);
+  EXPECT_EQ(RunCli("conic " + (dir_ / "missing.json").string()).exit_code, 2);
+  EXPECT_EQ(RunCli("conic --tol -1 " + Write("tiny.dat-s", kTinySdp)).exit_code, 2);
+  EXPECT_EQ(RunCli("conic --max-iter 0 " + Write("tiny.dat-s", kTinySdp)).exit_code, 2);
+  EXPECT_EQ(RunCli("bench conic --sdplib " + (dir_ / "missing").string()).exit_code, 2);
+}
+
+}  // namespace

@@ -1,0 +1,873 @@
+#include "contactplan/opt/conic_solver.h"
+
+#include <Eigen/LU>
+#include <Eigen/SparseLU>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <stdexcept>
+
+#include "contactplan/io/error.h"
+#include "contactplan/opt/cones.h"
+#include "contactplan/opt/kkt.h"
+
+namespace contactplan::opt {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kSqrtEps = 1.4901161193847656e-08;
+
+using SpMat = Eigen::SparseMatrix<double>;
+
+void Require(bool ok, const char* field, const char* expected) {
+  if (!ok) throw io::InputError("", field, expected);
+}
+
+void Require(bool ok, const char* field, const std::string& expected) {
+  if (!ok) throw io::InputError("", field, expected);
+}
+
+bool AllFinite(const double* v, Eigen::Index size) {
+  for (Eigen::Index i = 0; i < size; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+double InfNorm(const Eigen::VectorXd& v) { return v.size() ? v.lpNorm<Eigen::Infinity>() : 0.0; }
+
+bool SamePattern(const SpMat& a, const SpMat& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols() || a.nonZeros() != b.nonZeros()) return false;
+  return std::equal(a.outerIndexPtr(), a.outerIndexPtr() + a.outerSize() + 1, b.outerIndexPtr()) &&
+         std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
+}
+
+// Validates dimensions, finiteness and cones (field names as in ConicProblem). Messages are built
+// only on failure, so a valid problem is checked without heap allocation.
+void Validate(const ConicProblem& pr) {
+  const ConeSpec& k = pr.cones;
+  Require(k.zero >= 0 && k.nonnegative >= 0, "cones", "nonnegative zero and nonnegative counts");
+  for (int d : k.second_order) Require(d >= 1, "cones", "second-order cone dimensions ≥ 1");
+  for (int d : k.rotated) Require(d >= 2, "cones", "rotated second-order cone dimensions ≥ 2");
+  for (int p : k.psd) Require(p >= 1, "cones", "PSD cone sides ≥ 1");
+  const Eigen::Index n = pr.c.size(), m = pr.b.size();
+  if (k.rows() != m) {
+    Require(false, "b",
+            "length equal to the number of cone rows (" + std::to_string(k.rows()) + "), got " +
+                std::to_string(m));
+  }
+  if (pr.A.rows() != m || pr.A.cols() != n) {
+    Require(
+        false, "A",
+        "a " + std::to_string(m) + "×" + std::to_string(n) + " matrix (rows of b × length of c)");
+  }
+  const bool p_empty = pr.P.rows() == 0 && pr.P.cols() == 0;
+  if (!p_empty && (pr.P.rows() != n || pr.P.cols() != n)) {
+    Require(false, "P", "an empty or " + std::to_string(n) + "×" + std::to_string(n) + " matrix");
+  }
+  Require(AllFinite(pr.c.data(), n), "c", "finite values");
+  Require(AllFinite(pr.b.data(), m), "b", "finite values");
+  for (int j = 0; j < pr.A.outerSize(); ++j) {
+    for (SpMat::InnerIterator it(pr.A, j); it; ++it) {
+      Require(std::isfinite(it.value()), "A", "finite values");
+    }
+  }
+  for (int j = 0; j < pr.P.outerSize(); ++j) {
+    for (SpMat::InnerIterator it(pr.P, j); it; ++it) {
+      Require(std::isfinite(it.value()), "P", "finite values");
+      if (it.row() > j) {
+        Require(false, "P",
+                "the upper triangle only (entry below the diagonal at (" +
+                    std::to_string(it.row()) + ", " + std::to_string(j) + "))");
+      }
+    }
+  }
+}
+
+}  // namespace
+
+const char* ToString(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kSolved:
+      return "solved";
+    case SolveStatus::kPrimalInfeasible:
+      return "primal_infeasible";
+    case SolveStatus::kDualInfeasible:
+      return "dual_infeasible";
+    case SolveStatus::kMaxIterations:
+      return "max_iterations";
+    case SolveStatus::kTimeLimit:
+      return "time_limit";
+    case SolveStatus::kNumericalError:
+      return "numerical_error";
+  }
+  return "numerical_error";
+}
+
+std::string SolveResult::summary() const {
+  char buf[400];
+  std::snprintf(buf, sizeof(buf),
+                "status %s after %d iterations (%.3g s): primal %.10g, dual %.10g, gap %.3e, "
+                "primal residual %.3e, dual residual %.3e",
+                ToString(status), iterations, solve_time_s, primal_objective, dual_objective, gap,
+                primal_residual, dual_residual);
+  return buf;
+}
+
+struct ConicSolver::Impl {
+  // Problem in the user's coordinates (P normalized to n×n upper, compressed).
+  ConicProblem orig;
+  SolverOptions opt;
+  int n = 0, m = 0;
+  bool setup_done = false;
+
+  // Rotated cones: first row of each; the internal rows (r, r+1) are ((t₁+t₂)/√2, (t₁−t₂)/√2).
+  std::vector<int> rotated_rows;
+  struct MapEntry {
+    int dst, src;
+    double coef;
+  };
+  std::vector<MapEntry> a_map;  // Internal A values = Σ coef · A values.
+
+  // Equilibrated internal data: x = D x̂, s = E⁻¹ ŝ, y = E ŷ / cs.
+  SpMat Phat, Ahat;
+  Eigen::VectorXd chat, bhat, b_int, D, E;
+  double cs = 1.0;
+  double norm_b = 0.0, norm_c = 0.0;
+  Eigen::MatrixXd Pd, Ad;  // Dense copies (dense path).
+  bool dense = false;
+
+  ConeSet cones;
+  std::unique_ptr<KktSolver> kkt;
+  KktRegularization reg;
+
+  // Iterate of the homogeneous embedding (scaled space).
+  Eigen::VectorXd x, z, s;
+  double tau = 1.0, kappa = 1.0;
+
+  // Work vectors (allocated in Setup).
+  Eigen::VectorXd Px, Ax, Atz, rx, rz, x1, z1, x2, z2, dx, dz, ds, ds_s, dz_s, ds_aff_s, dz_aff_s,
+      d_s, e_m, t_m, u_m, v_tau, t_n, u_n, rhs_x, rhs_z, ref_ex, ref_ez, ref_cx, ref_cz, ref_tn,
+      ref_tm, col_scale, row_scale, orig_n, orig_m;
+  double r_tau = 0.0, xPx = 0.0, tau_denominator = -1.0;
+  double dtau = 0.0, dkappa = 0.0;
+
+  SolveResult result;
+  bool solved = false;
+  bool derivative_factored = false;
+  // Derivative system M = [P, AᵀDΠ; A, DΠ − I] at the solution (equilibrated), factored by LU.
+  SpMat Dpi, deriv_M;
+  Eigen::PartialPivLU<Eigen::MatrixXd> deriv_dense;
+  Eigen::SparseLU<SpMat> deriv_sparse;
+
+  void BuildStructure(const ConicProblem& problem);
+  void LoadValues();
+  void Equilibrate();
+  void ApplyRotation(Eigen::VectorXd* v) const;
+  void MulP(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void MulA(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void MulAt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  bool FactorKkt();
+  void SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorXd& bz, Eigen::VectorXd* ox,
+                Eigen::VectorXd* oz);
+  void ColdStart();
+  void WarmStart(const Eigen::VectorXd& x0, const Eigen::VectorXd& s0, const Eigen::VectorXd& y0);
+  void ComputeResiduals();
+  void NewtonStep(double f, double d_kappa);
+  double MaxStep(double alpha_max) const;
+  const SolveResult& Run(bool warm, const Eigen::VectorXd* x0, const Eigen::VectorXd* s0,
+                         const Eigen::VectorXd* y0);
+  void Finalize(SolveStatus status, int iterations, double seconds);
+  void EnsureDerivativeFactor();
+  Eigen::VectorXd SolveDerivative(const Eigen::VectorXd& rhs, bool transpose);
+};
+
+void ConicSolver::Impl::ApplyRotation(Eigen::VectorXd* v) const {
+  const double h = 1.0 / std::sqrt(2.0);
+  for (int r : rotated_rows) {
+    const double a = (*v)[r], b = (*v)[r + 1];
+    (*v)[r] = h * (a + b);
+    (*v)[r + 1] = h * (a - b);
+  }
+}
+
+void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
+  orig = problem;
+  n = static_cast<int>(problem.c.size());
+  m = static_cast<int>(problem.b.size());
+  if (orig.P.rows() == 0) orig.P.resize(n, n);
+  orig.P.makeCompressed();
+  orig.A.makeCompressed();
+  const ConeSpec& k = orig.cones;
+  std::vector<int> soc = k.second_order;
+  rotated_rows.clear();
+  int row = k.zero + k.nonnegative;
+  for (int d : k.second_order) row += d;
+  for (int d : k.rotated) {
+    rotated_rows.push_back(row);
+    soc.push_back(d);
+    row += d;
+  }
+  cones.Init(k.zero, k.nonnegative, soc, k.psd);
+
+  // Internal A = T A (T mixes the first two rows of each rotated cone): pattern = row union.
+  std::vector<int> pair_of(m, -1);  // Row → first row of its rotated pair.
+  for (int r : rotated_rows) pair_of[r] = pair_of[r + 1] = r;
+  std::vector<Eigen::Triplet<double>> trips;
+  struct Source {
+    int row, col, src;
+    double coef;
+  };
+  std::vector<Source> sources;
+  const double h = 1.0 / std::sqrt(2.0);
+  for (int j = 0; j < n; ++j) {
+    for (int kk = orig.A.outerIndexPtr()[j]; kk < orig.A.outerIndexPtr()[j + 1]; ++kk) {
+      const int i = orig.A.innerIndexPtr()[kk];
+      if (pair_of[i] < 0) {
+        sources.push_back({i, j, kk, 1.0});
+      } else {
+        const int r = pair_of[i];
+        sources.push_back({r, j, kk, h});
+        sources.push_back({r + 1, j, kk, i == r ? h : -h});
+      }
+    }
+  }
+  for (const Source& src : sources) trips.emplace_back(src.row, src.col, 1.0);
+  Ahat.resize(m, n);
+  Ahat.setFromTriplets(trips.begin(), trips.end());
+  Ahat.makeCompressed();
+  a_map.clear();
+  for (const Source& src : sources) {
+    const int* begin = Ahat.innerIndexPtr() + Ahat.outerIndexPtr()[src.col];
+    const int* end = Ahat.innerIndexPtr() + Ahat.outerIndexPtr()[src.col + 1];
+    const int dst = static_cast<int>(std::lower_bound(begin, end, src.row) - Ahat.innerIndexPtr());
+    a_map.push_back({dst, src.src, src.coef});
+  }
+  Phat = orig.P;
+
+  dense = opt.kkt_method == KktMethod::kDense ||
+          (opt.kkt_method == KktMethod::kAuto && n + m <= opt.dense_max_dimension);
+  if (dense) {
+    kkt = std::make_unique<DenseKkt>();
+    Pd.setZero(n, n);
+    Ad.setZero(m, n);
+  } else {
+    kkt = std::make_unique<SparseKkt>();
+    Pd.resize(0, 0);
+    Ad.resize(0, 0);
+  }
+  for (Eigen::VectorXd* v : {&x, &Px, &Atz, &rx, &x1, &x2, &dx, &v_tau, &t_n, &u_n, &rhs_x, &ref_ex,
+                             &ref_cx, &ref_tn, &col_scale, &orig_n, &chat, &D}) {
+    v->setZero(n);
+  }
+  for (Eigen::VectorXd* v :
+       {&z,      &s,        &Ax,        &rz,     &z1,   &z2,    &dz,  &ds,    &ds_s,
+        &dz_s,   &ds_aff_s, &dz_aff_s,  &d_s,    &e_m,  &t_m,   &u_m, &rhs_z, &ref_ez,
+        &ref_cz, &ref_tm,   &row_scale, &orig_m, &bhat, &b_int, &E}) {
+    v->setZero(m);
+  }
+  result.x.setZero(n);
+  result.s.setZero(m);
+  result.y.setZero(m);
+  cones.Identity(&e_m);
+  kkt->Analyze(Phat, Ahat, cones);
+}
+
+void ConicSolver::Impl::Equilibrate() {
+  D.setOnes();
+  E.setOnes();
+  cs = 1.0;
+  double* pv = Phat.valuePtr();
+  double* av = Ahat.valuePtr();
+  const int* pi = Phat.innerIndexPtr();
+  const int* po = Phat.outerIndexPtr();
+  const int* ai = Ahat.innerIndexPtr();
+  const int* ao = Ahat.outerIndexPtr();
+  const double lo = opt.equilibrate_min_scaling, hi = opt.equilibrate_max_scaling;
+  const auto clamp_inv_sqrt = [lo, hi](double norm) {
+    return norm > 0.0 ? std::clamp(1.0 / std::sqrt(norm), lo, hi) : 1.0;
+  };
+  for (int it = 0; opt.equilibrate && it < opt.equilibrate_iterations; ++it) {
+    col_scale.setZero();
+    row_scale.setZero();
+    for (int j = 0; j < n; ++j) {
+      for (int k = po[j]; k < po[j + 1]; ++k) {
+        const double a = std::abs(pv[k]);
+        col_scale[j] = std::max(col_scale[j], a);
+        col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
+      }
+      for (int k = ao[j]; k < ao[j + 1]; ++k) {
+        const double a = std::abs(av[k]);
+        col_scale[j] = std::max(col_scale[j], a);
+        row_scale[ai[k]] = std::max(row_scale[ai[k]], a);
+      }
+    }
+    for (int j = 0; j < n; ++j) col_scale[j] = clamp_inv_sqrt(col_scale[j]);
+    for (int i = 0; i < m; ++i) row_scale[i] = clamp_inv_sqrt(row_scale[i]);
+    // One scale per second-order / PSD cone keeps the cone invariant.
+    for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
+      for (const ConeSet::Block& b : *blocks) {
+        row_scale.segment(b.offset, b.dim).setConstant(row_scale.segment(b.offset, b.dim).mean());
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      for (int k = po[j]; k < po[j + 1]; ++k) pv[k] *= col_scale[pi[k]] * col_scale[j];
+      for (int k = ao[j]; k < ao[j + 1]; ++k) av[k] *= row_scale[ai[k]] * col_scale[j];
+    }
+    D.array() *= col_scale.array();
+    E.array() *= row_scale.array();
+  }
+  chat.array() = D.array() * orig.c.array();
+  bhat.array() = E.array() * b_int.array();
+  if (opt.equilibrate && n > 0) {
+    col_scale.setZero();
+    for (int j = 0; j < n; ++j) {
+      for (int k = po[j]; k < po[j + 1]; ++k) {
+        col_scale[j] = std::max(col_scale[j], std::abs(pv[k]));
+        col_scale[pi[k]] = std::max(col_scale[pi[k]], std::abs(pv[k]));
+      }
+    }
+    const double scale = std::max(col_scale.mean(), InfNorm(chat));
+    cs = scale > 0.0 ? std::clamp(1.0 / scale, lo, hi) : 1.0;
+    for (int k = 0; k < Phat.nonZeros(); ++k) pv[k] *= cs;
+    chat *= cs;
+  }
+}
+
+void ConicSolver::Impl::LoadValues() {
+  std::copy(orig.P.valuePtr(), orig.P.valuePtr() + orig.P.nonZeros(), Phat.valuePtr());
+  double* av = Ahat.valuePtr();
+  std::fill(av, av + Ahat.nonZeros(), 0.0);
+  for (const MapEntry& e : a_map) av[e.dst] += e.coef * orig.A.valuePtr()[e.src];
+  b_int = orig.b;
+  ApplyRotation(&b_int);
+  norm_b = InfNorm(b_int);
+  norm_c = InfNorm(orig.c);
+  Equilibrate();
+  if (dense) {
+    Pd.setZero();
+    for (int j = 0; j < n; ++j) {
+      for (SpMat::InnerIterator it(Phat, j); it; ++it) {
+        Pd(it.row(), j) = it.value();
+        Pd(j, it.row()) = it.value();
+      }
+    }
+    Ad.setZero();
+    for (int j = 0; j < n; ++j) {
+      for (SpMat::InnerIterator it(Ahat, j); it; ++it) Ad(it.row(), j) = it.value();
+    }
+  }
+  reg.static_delta = opt.static_regularization;
+  reg.dynamic_eps = opt.dynamic_regularization_eps;
+  reg.dynamic_delta = opt.dynamic_regularization_delta;
+  solved = false;
+  derivative_factored = false;
+}
+
+void ConicSolver::Impl::MulP(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  if (dense) {
+    out->noalias() = Pd * v;
+  } else {
+    out->noalias() = Phat.selfadjointView<Eigen::Upper>() * v;
+  }
+}
+
+void ConicSolver::Impl::MulA(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  if (dense) {
+    out->noalias() = Ad * v;
+  } else {
+    out->noalias() = Ahat * v;
+  }
+}
+
+void ConicSolver::Impl::MulAt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  if (dense) {
+    out->noalias() = Ad.transpose() * v;
+  } else {
+    out->noalias() = Ahat.transpose() * v;
+  }
+}
+
+bool ConicSolver::Impl::FactorKkt() {
+  KktRegularization r = reg;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    if (kkt->Factor(Phat, Ahat, Pd, Ad, cones, r)) return true;
+    r.static_delta *= 100.0;
+  }
+  return false;
+}
+
+void ConicSolver::Impl::SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorXd& bz,
+                                 Eigen::VectorXd* ox, Eigen::VectorXd* oz) {
+  kkt->Solve(cones, bx, bz, ox, oz);
+  const double norm_rhs = std::max(InfNorm(bx), InfNorm(bz));
+  const double target = opt.refinement_abstol + opt.refinement_reltol * norm_rhs;
+  double previous = kInf;
+  for (int k = 0; k <= opt.refinement_max_iterations; ++k) {
+    // Residual of the unregularized system [P Aᵀ; A −H].
+    MulP(*ox, &ref_ex);
+    MulAt(*oz, &ref_tn);
+    ref_ex = bx - ref_ex - ref_tn;
+    MulA(*ox, &ref_ez);
+    cones.ApplyH(*oz, &ref_tm);
+    ref_ez = bz - ref_ez + ref_tm;
+    const double norm = std::max(InfNorm(ref_ex), InfNorm(ref_ez));
+    if (!(norm < previous)) {
+      if (k > 0) {
+        *ox -= ref_cx;
+        *oz -= ref_cz;
+      }
+      return;
+    }
+    if (norm <= target || k == opt.refinement_max_iterations) return;
+    previous = norm;
+    kkt->Solve(cones, ref_ex, ref_ez, &ref_cx, &ref_cz);
+    *ox += ref_cx;
+    *oz += ref_cz;
+  }
+}
+
+void ConicSolver::Impl::ColdStart() {
+  // Clarabel's symmetric initialization: with H = I on the nonzero cones,
+  //   [P Aᵀ; A −I][x; −s] = [0; b]   and   [P Aᵀ; A −I][·; z] = [−c; 0],
+  // then s and z shifted into the interior; τ = κ = 1.
+  cones.UpdateScaling(e_m, e_m);
+  tau = kappa = 1.0;
+  if (!FactorKkt()) {
+    x.setZero();
+    s = e_m;
+    z = e_m;
+    return;
+  }
+  rhs_x.setZero();
+  SolveKkt(rhs_x, bhat, &x, &u_m);
+  s = -u_m;
+  s.head(cones.zero_rows()).setZero();
+  cones.ShiftToInterior(&s, kSqrtEps, 1.0);
+  rhs_x = -chat;
+  rhs_z.setZero();
+  SolveKkt(rhs_x, rhs_z, &t_n, &z);
+  cones.ShiftToInterior(&z, kSqrtEps, 1.0);
+}
+
+void ConicSolver::Impl::WarmStart(const Eigen::VectorXd& x0, const Eigen::VectorXd& s0,
+                                  const Eigen::VectorXd& y0) {
+  x.array() = x0.array() / D.array();
+  s = s0;
+  ApplyRotation(&s);
+  s.array() *= E.array();
+  s.head(cones.zero_rows()).setZero();
+  z = y0;
+  ApplyRotation(&z);
+  z.array() *= cs / E.array();
+  const double margin_s = opt.warm_start_margin * std::max(1.0, InfNorm(s));
+  const double margin_z = opt.warm_start_margin * std::max(1.0, InfNorm(z));
+  cones.ShiftToInterior(&s, margin_s, margin_s);
+  cones.ShiftToInterior(&z, margin_z, margin_z);
+  tau = 1.0;
+  kappa = std::max(s.dot(z) / std::max(cones.degree(), 1), kSqrtEps);
+}
+
+void ConicSolver::Impl::ComputeResiduals() {
+  MulP(x, &Px);
+  MulA(x, &Ax);
+  MulAt(z, &Atz);
+  rx = Px + Atz + tau * chat;
+  rz = Ax + s - tau * bhat;
+  xPx = x.dot(Px);
+  r_tau = kappa + chat.dot(x) + bhat.dot(z) + xPx / tau;
+}
+
+void ConicSolver::Impl::NewtonStep(double f, double d_kappa) {
+  // Δs = −Wᵀ(λ \ d_s) − HΔz; with (x1, z1) = K⁻¹[−c; b] and (x2, z2) = K⁻¹[−f r_x; −f r_z +
+  // Wᵀ(λ \ d_s)]: Δx = x2 + Δτ x1, Δz = z2 + Δτ z1, and Δτ from the linearized τ-equation.
+  cones.LambdaDivide(d_s, &t_m);
+  cones.ApplyWt(t_m, &u_m);
+  rhs_x = -f * rx;
+  rhs_z = u_m - f * rz;
+  SolveKkt(rhs_x, rhs_z, &x2, &z2);
+  const double numerator = -f * r_tau + d_kappa / tau - v_tau.dot(x2) - bhat.dot(z2);
+  dtau = numerator / tau_denominator;
+  dx = x2 + dtau * x1;
+  dz = z2 + dtau * z1;
+  cones.ApplyW(dz, &dz_s);
+  ds_s = -t_m - dz_s;
+  cones.ApplyWt(ds_s, &ds);
+  dkappa = -(d_kappa + kappa * dtau) / tau;
+}
+
+double ConicSolver::Impl::MaxStep(double alpha_max) const {
+  double alpha = cones.StepLength(ds_s, alpha_max);
+  alpha = cones.StepLength(dz_s, alpha);
+  if (dtau < 0.0) alpha = std::min(alpha, -tau / dtau);
+  if (dkappa < 0.0) alpha = std::min(alpha, -kappa / dkappa);
+  return alpha;
+}
+
+const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
+                                          const Eigen::VectorXd* s0, const Eigen::VectorXd* y0) {
+  const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  solved = false;
+  derivative_factored = false;
+  if (warm) {
+    WarmStart(*x0, *s0, *y0);
+  } else {
+    ColdStart();
+  }
+  const double nu = cones.degree();
+  SolveStatus status = SolveStatus::kMaxIterations;
+  int iter = 0;
+  if (opt.verbosity > 0) {
+    std::fprintf(stderr, "%4s %14s %14s %10s %10s %10s %10s %9s\n", "iter", "primal", "dual", "gap",
+                 "pres", "dres", "tau/kappa", "step");
+  }
+  double alpha = 0.0;
+  for (;; ++iter) {
+    ComputeResiduals();
+    // Termination tests in the user's units.
+    const double pres = m ? (rz.array() / E.array()).abs().maxCoeff() / tau : 0.0;
+    const double dres = n ? (rx.array() / D.array()).abs().maxCoeff() / (cs * tau) : 0.0;
+    const double norm_x = n ? (x.array() * D.array()).abs().maxCoeff() / tau : 0.0;
+    const double norm_s = m ? (s.array() / E.array()).abs().maxCoeff() / tau : 0.0;
+    const double norm_z = m ? (z.array() * E.array()).abs().maxCoeff() / (cs * tau) : 0.0;
+    const double quad = 0.5 * xPx / (cs * tau * tau);
+    const double pobj = quad + chat.dot(x) / (cs * tau);
+    const double dobj = -quad - bhat.dot(z) / (cs * tau);
+    const double gap = std::abs(pobj - dobj);
+    if (opt.verbosity > 0) {
+      std::fprintf(stderr, "%4d %14.6e %14.6e %10.2e %10.2e %10.2e %10.2e %9.2e\n", iter, pobj,
+                   dobj, gap, pres, dres, tau / kappa, alpha);
+    }
+    const bool feasible =
+        (m == 0 || pres <= opt.tol_feas * std::max(1.0, norm_b + norm_x + norm_s)) &&
+        dres <= opt.tol_feas * std::max(1.0, norm_c + norm_x + norm_z);
+    const bool gap_ok =
+        gap <= opt.tol_gap_abs ||
+        gap <= opt.tol_gap_rel * std::max(1.0, std::min(std::abs(pobj), std::abs(dobj)));
+    if (feasible && gap_ok) {
+      status = SolveStatus::kSolved;
+      break;
+    }
+    const double btz = bhat.dot(z);
+    if (btz < 0.0 && m > 0) {
+      const double norm_aty = (Atz.array() / D.array()).abs().maxCoeff();
+      const double norm_y = (z.array() * E.array()).abs().maxCoeff();
+      if (norm_aty <= opt.tol_infeas * std::max(-btz, norm_y)) {
+        status = SolveStatus::kPrimalInfeasible;
+        break;
+      }
+    }
+    const double ctx = chat.dot(x);
+    if (ctx < 0.0 && n > 0) {
+      const double gamma = -ctx / cs;
+      const double nx = (x.array() * D.array()).abs().maxCoeff();
+      const double ns = m ? (s.array() / E.array()).abs().maxCoeff() : 0.0;
+      const double npx = (Px.array() / D.array()).abs().maxCoeff() / cs;
+      const double naxs = m ? ((Ax + s).array() / E.array()).abs().maxCoeff() : 0.0;
+      if (npx <= opt.tol_infeas * std::max(gamma, nx) &&
+          naxs <= opt.tol_infeas * std::max(gamma, nx + ns)) {
+        status = SolveStatus::kDualInfeasible;
+        break;
+      }
+    }
+    if (iter >= opt.max_iterations) {
+      status = SolveStatus::kMaxIterations;
+      break;
+    }
+    if (elapsed() > opt.time_limit_s) {
+      status = SolveStatus::kTimeLimit;
+      break;
+    }
+    if (!cones.UpdateScaling(s, z) || !FactorKkt()) {
+      status = SolveStatus::kNumericalError;
+      break;
+    }
+    // Constant system and the τ-denominator −‖x1 − x/τ‖²_P − ‖W z1‖² − κ/τ.
+    rhs_x = -chat;
+    SolveKkt(rhs_x, bhat, &x1, &z1);
+    t_n = x1 - x / tau;
+    MulP(t_n, &u_n);
+    cones.ApplyW(z1, &t_m);
+    tau_denominator = -t_n.dot(u_n) - t_m.squaredNorm() - kappa / tau;
+    v_tau = (2.0 / tau) * Px + chat;
+    const double mu = (s.dot(z) + tau * kappa) / (nu + 1.0);
+
+    // Predictor (affine scaling).
+    cones.LambdaSquared(&d_s);
+    NewtonStep(1.0, tau * kappa);
+    const double alpha_aff = MaxStep(1.0);
+    const double sigma = std::pow(1.0 - alpha_aff, 3);
+    ds_aff_s = ds_s;
+    dz_aff_s = dz_s;
+    const double dtau_aff = dtau, dkappa_aff = dkappa;
+
+    // Corrector: d_s = λ∘λ + (W⁻ᵀΔs_aff)∘(WΔz_aff) − σμe.
+    cones.JordanProduct(ds_aff_s, dz_aff_s, &t_m);
+    cones.LambdaSquared(&d_s);
+    d_s += t_m - (sigma * mu) * e_m;
+    NewtonStep(1.0 - sigma, tau * kappa + dtau_aff * dkappa_aff - sigma * mu);
+    alpha = std::min(1.0, opt.step_fraction * MaxStep(1.0 / opt.step_fraction));
+    if (!std::isfinite(alpha) || !std::isfinite(dtau) || alpha < opt.min_step) {
+      status = SolveStatus::kNumericalError;
+      break;
+    }
+    x += alpha * dx;
+    z += alpha * dz;
+    s += alpha * ds;
+    tau += alpha * dtau;
+    kappa += alpha * dkappa;
+  }
+  Finalize(status, iter, elapsed());
+  return result;
+}
+
+void ConicSolver::Impl::Finalize(SolveStatus status, int iterations, double seconds) {
+  SolveResult& r = result;
+  r.status = status;
+  r.iterations = iterations;
+  r.solve_time_s = seconds;
+  if (status == SolveStatus::kPrimalInfeasible) {
+    const double beta = -bhat.dot(z);
+    r.y.array() = E.array() * z.array() / beta;
+    ApplyRotation(&r.y);
+    r.x.setConstant(kNaN);
+    r.s.setConstant(kNaN);
+    orig_n.noalias() = orig.A.transpose() * r.y;
+    r.primal_objective = r.dual_objective = kInf;
+    r.gap = kNaN;
+    r.primal_residual = InfNorm(orig_n);
+    r.dual_residual = kNaN;
+    return;
+  }
+  if (status == SolveStatus::kDualInfeasible) {
+    const double gamma = -chat.dot(x) / cs;
+    r.x.array() = D.array() * x.array() / gamma;
+    r.s.array() = s.array() / (E.array() * gamma);
+    ApplyRotation(&r.s);
+    r.y.setConstant(kNaN);
+    orig_n.noalias() = orig.P.selfadjointView<Eigen::Upper>() * r.x;
+    orig_m.noalias() = orig.A * r.x;
+    orig_m += r.s;
+    r.primal_objective = r.dual_objective = -kInf;
+    r.gap = kNaN;
+    r.primal_residual = kNaN;
+    r.dual_residual = std::max(InfNorm(orig_n), InfNorm(orig_m));
+    return;
+  }
+  r.x.array() = D.array() * x.array() / tau;
+  r.s.array() = s.array() / (E.array() * tau);
+  ApplyRotation(&r.s);
+  r.y.array() = E.array() * z.array() / (cs * tau);
+  ApplyRotation(&r.y);
+  orig_n.noalias() = orig.P.selfadjointView<Eigen::Upper>() * r.x;
+  const double quad = 0.5 * r.x.dot(orig_n);
+  r.primal_objective = quad + orig.c.dot(r.x);
+  r.dual_objective = -quad - orig.b.dot(r.y);
+  r.gap = std::abs(r.primal_objective - r.dual_objective);
+  orig_n += orig.c;
+  orig_n.noalias() += orig.A.transpose() * r.y;
+  r.dual_residual = InfNorm(orig_n);
+  orig_m.noalias() = orig.A * r.x;
+  orig_m += r.s - orig.b;
+  r.primal_residual = InfNorm(orig_m);
+  solved = status == SolveStatus::kSolved;
+}
+
+void ConicSolver::Impl::EnsureDerivativeFactor() {
+  if (!solved) {
+    throw std::logic_error("ConicSolver: derivatives need a preceding solve that ended 'solved'");
+  }
+  if (derivative_factored) return;
+  // v = ŷ − ŝ at the normalized solution; ŷ = Π_K*(v), ŝ = Π_K*(v) − v.
+  t_m = (z - s) / tau;
+  cones.ProjectionJacobian(t_m, &Dpi);
+  const SpMat P_full = Phat.selfadjointView<Eigen::Upper>();
+  const SpMat AtD = Ahat.transpose() * Dpi;
+  std::vector<Eigen::Triplet<double>> trips;
+  const auto add = [&trips](const SpMat& block, int row0, int col0) {
+    for (int j = 0; j < block.outerSize(); ++j) {
+      for (SpMat::InnerIterator it(block, j); it; ++it) {
+        trips.emplace_back(row0 + it.row(), col0 + j, it.value());
+      }
+    }
+  };
+  add(P_full, 0, 0);
+  add(AtD, 0, n);
+  add(Ahat, n, 0);
+  add(Dpi, n, n);
+  for (int i = 0; i < m; ++i) trips.emplace_back(n + i, n + i, -1.0);
+  deriv_M.resize(n + m, n + m);
+  deriv_M.setFromTriplets(trips.begin(), trips.end());
+  deriv_M.makeCompressed();
+  if (dense) {
+    deriv_dense.compute(Eigen::MatrixXd(deriv_M));
+  } else {
+    deriv_sparse.analyzePattern(deriv_M);
+    deriv_sparse.factorize(deriv_M);
+    if (deriv_sparse.info() != Eigen::Success) {
+      throw std::runtime_error("ConicSolver: the derivative system at the solution is singular");
+    }
+  }
+  derivative_factored = true;
+}
+
+Eigen::VectorXd ConicSolver::Impl::SolveDerivative(const Eigen::VectorXd& rhs, bool transpose) {
+  if (dense) {
+    return transpose ? Eigen::VectorXd(deriv_dense.transpose().solve(rhs))
+                     : Eigen::VectorXd(deriv_dense.solve(rhs));
+  }
+  return transpose ? Eigen::VectorXd(deriv_sparse.transpose().solve(rhs))
+                   : Eigen::VectorXd(deriv_sparse.solve(rhs));
+}
+
+ConicSolver::ConicSolver() : impl_(std::make_unique<Impl>()) {}
+ConicSolver::~ConicSolver() = default;
+ConicSolver::ConicSolver(ConicSolver&&) noexcept = default;
+ConicSolver& ConicSolver::operator=(ConicSolver&&) noexcept = default;
+
+void ConicSolver::Setup(const ConicProblem& problem, const SolverOptions& options) {
+  Validate(problem);
+  impl_->opt = options;
+  impl_->BuildStructure(problem);
+  impl_->LoadValues();
+  impl_->setup_done = true;
+}
+
+void ConicSolver::UpdateData(const ConicProblem& problem) {
+  Impl& im = *impl_;
+  if (!im.setup_done) throw std::logic_error("ConicSolver::UpdateData before Setup");
+  Validate(problem);
+  const ConeSpec& a = problem.cones;
+  const ConeSpec& b = im.orig.cones;
+  Require(a.zero == b.zero && a.nonnegative == b.nonnegative && a.second_order == b.second_order &&
+              a.rotated == b.rotated && a.psd == b.psd,
+          "cones", "the cones given to Setup");
+  Require(problem.A.isCompressed() && SamePattern(problem.A, im.orig.A), "A",
+          "the (compressed) sparsity pattern given to Setup");
+  const bool p_empty = problem.P.rows() == 0 || problem.P.nonZeros() == 0;
+  if (!(p_empty && im.orig.P.nonZeros() == 0)) {
+    Require(problem.P.isCompressed() && SamePattern(problem.P, im.orig.P), "P",
+            "the (compressed) sparsity pattern given to Setup");
+    std::copy(problem.P.valuePtr(), problem.P.valuePtr() + problem.P.nonZeros(),
+              im.orig.P.valuePtr());
+  }
+  std::copy(problem.A.valuePtr(), problem.A.valuePtr() + problem.A.nonZeros(),
+            im.orig.A.valuePtr());
+  im.orig.b = problem.b;
+  im.orig.c = problem.c;
+  im.LoadValues();
+}
+
+const SolveResult& ConicSolver::Solve() {
+  if (!impl_->setup_done) throw std::logic_error("ConicSolver::Solve before Setup");
+  return impl_->Run(false, nullptr, nullptr, nullptr);
+}
+
+const SolveResult& ConicSolver::Solve(const Eigen::VectorXd& x0, const Eigen::VectorXd& s0,
+                                      const Eigen::VectorXd& y0) {
+  Impl& im = *impl_;
+  if (!im.setup_done) throw std::logic_error("ConicSolver::Solve before Setup");
+  Require(x0.size() == im.n && AllFinite(x0.data(), x0.size()), "x0", "finite, length n");
+  Require(s0.size() == im.m && AllFinite(s0.data(), s0.size()), "s0", "finite, length m");
+  Require(y0.size() == im.m && AllFinite(y0.data(), y0.size()), "y0", "finite, length m");
+  return im.Run(true, &x0, &s0, &y0);
+}
+
+const SolveResult& ConicSolver::result() const { return impl_->result; }
+
+bool ConicSolver::uses_dense_kkt() const { return impl_->dense; }
+
+ConicSolutionDerivative ConicSolver::Derivative(const ConicDerivative& d) {
+  Impl& im = *impl_;
+  im.EnsureDerivativeFactor();
+  const Eigen::VectorXd& x = im.result.x;
+  const Eigen::VectorXd& y = im.result.y;
+  Require(d.dc.size() == 0 || d.dc.size() == im.n, "dc", "empty or length n");
+  Require(d.db.size() == 0 || d.db.size() == im.m, "db", "empty or length m");
+  Require(d.dA.size() == 0 || (d.dA.rows() == im.m && d.dA.cols() == im.n), "dA", "empty or m×n");
+  Require(d.dP.size() == 0 || (d.dP.rows() == im.n && d.dP.cols() == im.n), "dP",
+          "empty or n×n (upper triangle)");
+  // r1 = −dc − dP x − dAᵀ y,  r2 = db − dA x.
+  Eigen::VectorXd r1 = Eigen::VectorXd::Zero(im.n), r2 = Eigen::VectorXd::Zero(im.m);
+  if (d.dc.size()) r1 -= d.dc;
+  if (d.dP.size()) r1 -= d.dP.selfadjointView<Eigen::Upper>() * x;
+  if (d.dA.size()) {
+    r1 -= d.dA.transpose() * y;
+    r2 -= d.dA * x;
+  }
+  if (d.db.size()) r2 += d.db;
+  // Equilibrated right-hand side (cs D r1, E R r2); M [dx̂; dv̂] = rhs; dŷ = DΠ dv̂, dŝ = dŷ − dv̂.
+  Eigen::VectorXd rhs(im.n + im.m);
+  rhs.head(im.n).array() = im.cs * im.D.array() * r1.array();
+  im.ApplyRotation(&r2);
+  rhs.tail(im.m).array() = im.E.array() * r2.array();
+  const Eigen::VectorXd sol = im.SolveDerivative(rhs, false);
+  const Eigen::VectorXd dy_hat = im.Dpi * sol.tail(im.m);
+  ConicSolutionDerivative out;
+  out.dx.array() = im.D.array() * sol.head(im.n).array();
+  out.dy.array() = im.E.array() * dy_hat.array() / im.cs;
+  im.ApplyRotation(&out.dy);
+  out.ds.array() = (dy_hat - sol.tail(im.m)).array() / im.E.array();
+  im.ApplyRotation(&out.ds);
+  return out;
+}
+
+ConicDerivative ConicSolver::AdjointDerivative(const ConicSolutionDerivative& g) {
+  Impl& im = *impl_;
+  im.EnsureDerivativeFactor();
+  const Eigen::VectorXd& x = im.result.x;
+  const Eigen::VectorXd& y = im.result.y;
+  Require(g.dx.size() == 0 || g.dx.size() == im.n, "dx", "empty or length n");
+  Require(g.dy.size() == 0 || g.dy.size() == im.m, "dy", "empty or length m");
+  Require(g.ds.size() == 0 || g.ds.size() == im.m, "ds", "empty or length m");
+  // ĝ = (D g_x, E R g_y / cs, E⁻¹ R g_s); w = M⁻ᵀ (ĝ_x, DΠ (ĝ_y + ĝ_s) − ĝ_s).
+  Eigen::VectorXd gy_hat = g.dy.size() ? g.dy : Eigen::VectorXd::Zero(im.m);
+  Eigen::VectorXd gs_hat = g.ds.size() ? g.ds : Eigen::VectorXd::Zero(im.m);
+  im.ApplyRotation(&gy_hat);
+  gy_hat.array() *= im.E.array() / im.cs;
+  im.ApplyRotation(&gs_hat);
+  gs_hat.array() /= im.E.array();
+  Eigen::VectorXd rhs(im.n + im.m);
+  if (g.dx.size()) {
+    rhs.head(im.n).array() = im.D.array() * g.dx.array();
+  } else {
+    rhs.head(im.n).setZero();
+  }
+  rhs.tail(im.m) = im.Dpi * (gy_hat + gs_hat) - gs_hat;
+  const Eigen::VectorXd w = im.SolveDerivative(rhs, true);
+  const Eigen::VectorXd wx = im.cs * im.D.array() * w.head(im.n).array();
+  Eigen::VectorXd wy = im.E.array() * w.tail(im.m).array();
+  im.ApplyRotation(&wy);
+  ConicDerivative out;
+  out.dc = -wx;
+  out.db = wy;
+  out.dA = im.orig.A;
+  for (int j = 0; j < out.dA.outerSize(); ++j) {
+    for (SpMat::InnerIterator it(out.dA, j); it; ++it) {
+      it.valueRef() = -(y[it.row()] * wx[j] + wy[it.row()] * x[j]);
+    }
+  }
+  out.dP = im.orig.P;
+  for (int j = 0; j < out.dP.outerSize(); ++j) {
+    for (SpMat::InnerIterator it(out.dP, j); it; ++it) {
+      const int i = static_cast<int>(it.row());
+      it.valueRef() = i == j ? -wx[i] * x[i] : -(wx[i] * x[j] + wx[j] * x[i]);
+    }
+  }
+  return out;
+}
+
+SolveResult Solve(const ConicProblem& problem, const SolverOptions& options) {
+  ConicSolver solver;
+  solver.Setup(problem, options);
+  return solver.Solve();
+}
+
+}  // namespace contactplan::opt

@@ -1,0 +1,186 @@
+// contactplan/opt/conic_solver.h
+//
+// Primal-dual interior-point solver for the conic program of conic_problem.h,
+//
+//   (P)  minimize ½ xᵀPx + cᵀx  s.t.  Ax + s = b, s ∈ K;     (D)  maximize −½ xᵀPx − bᵀy  s.t.
+//                                                                 Px + Aᵀy + c = 0, y ∈ K,
+//
+// with K a product of zero, nonnegative, second-order, rotated second-order and PSD (svec) cones.
+//
+// Method. Homogeneous embedding with quadratic objective (as in Clarabel): iterates (x, z, s, τ, κ)
+// with s, z ∈ int K, τ, κ > 0 follow the central path of
+//
+//   Px + Aᵀz + cτ = 0,   Ax + s − bτ = 0,   xᵀPx/τ + cᵀx + bᵀz + κ = 0,   s ∘ z = μe,  τκ = μ,
+//
+// μ = (sᵀz + τκ)/(ν + 1). τ → 0 with κ > 0 signals infeasibility: bᵀz < 0 gives a certificate of
+// primal infeasibility (Aᵀz = 0, z ∈ K*), cᵀx < 0 one of dual infeasibility (Px = 0, Ax + s = 0).
+// Each iteration linearizes with Nesterov–Todd scaling W (W z = W⁻ᵀ s = λ, see cones.h), takes a
+// Mehrotra predictor (σ = 0) and corrector (σ = (1 − α_aff)³, second-order term
+// (W⁻ᵀΔs_aff) ∘ (WΔz_aff)) step, and solves each direction from two solves with the quasi-definite
+//
+//   K = [ P    Aᵀ ]    (kkt.h: dense reduced LDLᵀ for small problems, CHOLMOD LDLᵀ with AMD
+//       [ A   −H  ],    otherwise; static + dynamic regularization and iterative refinement).
+//
+// Data are Ruiz-equilibrated (x = D x̂, s = E⁻¹ ŝ, y = E ŷ / c_s, E constant on each cone) and
+// rotated cones mapped to second-order ones by (t₁, t₂, u) ↦ ((t₁ + t₂)/√2, (t₁ − t₂)/√2, u) before
+// solving.
+//
+// Derivatives (Agrawal et al., "Differentiating through a cone program", 2019). At a solution,
+// with v = y − s, the complementarity conditions s, y ∈ K, sᵀy = 0 read y = Π_K(v), s = Π_K(v) − v,
+// so a data perturbation (dP, dA, db, dc) moves the solution by
+//
+//   [ P   Aᵀ DΠ    ] [dx]   [ −dc − dP x − dAᵀ y ]
+//   [ A   DΠ − I   ] [dv] = [  db − dA x          ],     dy = DΠ dv,  ds = (DΠ − I) dv,
+//
+// DΠ = DΠ_K(v) (cones.h, ProjectionJacobian); this is the forward derivative (JVP). The adjoint
+// (VJP) of output gradients (g_x, g_y, g_s) solves the transposed system for (w_x, w_y) = M⁻ᵀ (g_x,
+// DΠ g_y + (DΠ − I) g_s) and returns
+//
+//   ∂ℓ/∂c = −w_x,  ∂ℓ/∂b = w_y,  ∂ℓ/∂A = −(y w_xᵀ + w_y xᵀ),  ∂ℓ/∂P = −½ (w_x xᵀ + x w_xᵀ) (sym.),
+//
+// restricted to the patterns of A and of P's upper triangle (an upper entry (i, j), i < j, stands
+// for both P_ij and P_ji and gets the sum). The map is differentiable where strict complementarity
+// holds; M is formed once per solution on the equilibrated data and LU-factored (dense or sparse,
+// as the KKT path), and every JVP / VJP afterwards is one pair of triangular solves.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
+#include <memory>
+#include <string>
+
+#include "contactplan/opt/conic_problem.h"
+
+namespace contactplan::opt {
+
+enum class SolveStatus {
+  kSolved,
+  kPrimalInfeasible,
+  kDualInfeasible,
+  kMaxIterations,
+  kTimeLimit,
+  kNumericalError
+};
+
+// "solved", "primal_infeasible", "dual_infeasible", "max_iterations", "time_limit",
+// "numerical_error".
+const char* ToString(SolveStatus status);
+
+enum class KktMethod {
+  kAuto,    // Dense when n + m ≤ dense_max_dimension, sparse otherwise.
+  kDense,   // Reduced dense LDLᵀ (kkt.h, DenseKkt); no heap allocation per iteration.
+  kSparse,  // CHOLMOD LDLᵀ of the full KKT matrix (kkt.h, SparseKkt).
+};
+
+struct SolverOptions {
+  // Optimality: |p − d| ≤ tol_gap_abs or |p − d| / max(1, min(|p|, |d|)) ≤ tol_gap_rel, and
+  // ‖Ax + s − b‖∞ ≤ tol_feas·max(1, ‖b‖∞ + ‖x‖∞ + ‖s‖∞),
+  // ‖Px + Aᵀy + c‖∞ ≤ tol_feas·max(1, ‖c‖∞ + ‖x‖∞ + ‖y‖∞) (original, unequilibrated data).
+  double tol_gap_abs = 1e-8;
+  double tol_gap_rel = 1e-8;
+  double tol_feas = 1e-8;
+  // Infeasibility: with bᵀy = −1, ‖Aᵀy‖∞ ≤ tol_infeas·max(1, ‖y‖∞) (primal infeasible); with
+  // cᵀx = −1, ‖Px‖∞ ≤ tol_infeas·max(1, ‖x‖∞) and ‖Ax + s‖∞ ≤ tol_infeas·max(1, ‖x‖∞ + ‖s‖∞)
+  // (dual).
+  double tol_infeas = 1e-8;
+  int max_iterations = 100;    // Interior-point iterations before kMaxIterations.
+  double time_limit_s = 60.0;  // Wall time of one Solve before kTimeLimit.
+  int verbosity = 0;           // 0: silent; 1: one line per iteration on stderr.
+
+  bool equilibrate = true;                // Ruiz equilibration of [P Aᵀ; A 0] and cost scaling.
+  int equilibrate_iterations = 10;        // Ruiz passes.
+  double equilibrate_min_scaling = 1e-4;  // Bounds on every diagonal scaling factor.
+  double equilibrate_max_scaling = 1e4;
+
+  double static_regularization = 1e-8;         // δ on the diagonal of the KKT matrix.
+  double dynamic_regularization_eps = 1e-13;   // Pivots with |d| below this (or wrong sign)...
+  double dynamic_regularization_delta = 2e-7;  // ...are replaced by ±this (dense path).
+  int refinement_max_iterations = 10;          // Iterative refinement passes per KKT solve.
+  double refinement_reltol = 1e-13;            // Stop refining when ‖residual‖∞ ≤ abstol +
+  double refinement_abstol = 1e-12;            // reltol·‖rhs‖∞.
+
+  double step_fraction = 0.99;  // Fraction of the step to the cone boundary.
+  double min_step = 1e-10;      // A step shorter than this ends the solve (kNumericalError).
+  KktMethod kkt_method = KktMethod::kAuto;
+  int dense_max_dimension = 400;  // kAuto threshold on n + m.
+  // Warm start: every cone of s0 and y0 is shifted to λ_min ≥ warm_start_margin·max(1, ‖·‖∞).
+  double warm_start_margin = 1e-3;
+};
+
+struct SolveResult {
+  SolveStatus status = SolveStatus::kNumericalError;
+  // kSolved (and kMaxIterations / kTimeLimit / kNumericalError: the last iterate x/τ, s/τ, z/τ):
+  // the solution. kPrimalInfeasible: y is the certificate, normalized to bᵀy = −1 (Aᵀy ≈ 0,
+  // y ∈ K*); x and s are NaN. kDualInfeasible: x, s with cᵀx = −1 (Px ≈ 0, Ax + s ≈ 0, s ∈ K);
+  // y is NaN.
+  Eigen::VectorXd x, s, y;
+  // ½xᵀPx + cᵀx and −½xᵀPx − bᵀy (+∞ both when primal infeasible, −∞ both when dual infeasible).
+  double primal_objective = 0.0, dual_objective = 0.0;
+  double gap = 0.0;  // |primal − dual| (NaN on a certificate).
+  // ‖Ax + s − b‖∞ and ‖Px + Aᵀy + c‖∞; on kPrimalInfeasible primal_residual = ‖Aᵀy‖∞, on
+  // kDualInfeasible dual_residual = max(‖Px‖∞, ‖Ax + s‖∞) (the certificate residuals), the other
+  // NaN.
+  double primal_residual = 0.0, dual_residual = 0.0;
+  int iterations = 0;
+  double solve_time_s = 0.0;
+
+  std::string summary() const;
+};
+
+// A perturbation of the problem data (forward mode) or the gradient of a loss with respect to it
+// (adjoint mode). dP: n×n upper triangle; dA: m×n. In forward mode any pattern is accepted and an
+// empty matrix or vector (size 0) means zero; in adjoint mode dP and dA come on the patterns of the
+// problem's P and A.
+struct ConicDerivative {
+  Eigen::SparseMatrix<double> dP;
+  Eigen::SparseMatrix<double> dA;
+  Eigen::VectorXd db;
+  Eigen::VectorXd dc;
+};
+
+// Directional derivative of the solution (forward) or output gradient (adjoint input).
+struct ConicSolutionDerivative {
+  Eigen::VectorXd dx, dy, ds;
+};
+
+class ConicSolver {
+ public:
+  ConicSolver();
+  ~ConicSolver();
+  ConicSolver(ConicSolver&&) noexcept;
+  ConicSolver& operator=(ConicSolver&&) noexcept;
+
+  // Validates the problem and analyses its sparsity and cone structure; throws io::InputError
+  // (field "P", "A", "b", "c" or "cones") on inconsistent dimensions, NaN/inf data, a P with
+  // entries below the diagonal, or malformed cones.
+  void Setup(const ConicProblem& problem, const SolverOptions& options);
+  // New numerical values with the sparsity patterns and cones given to Setup (no symbolic work, no
+  // heap allocation in the dense path); throws io::InputError when the structure differs.
+  void UpdateData(const ConicProblem& problem);
+
+  const SolveResult& Solve();  // Cold start.
+  // Warm start from a guess in the problem's coordinates (e.g. a previous solution); s0 and y0 are
+  // pushed into the interior of K (SolverOptions::warm_start_margin).
+  const SolveResult& Solve(const Eigen::VectorXd& x0, const Eigen::VectorXd& s0,
+                           const Eigen::VectorXd& y0);
+  const SolveResult& result() const;
+
+  // Forward derivative (JVP) at the last kSolved solution: (dx, dy, ds) for a data perturbation.
+  // Throws std::logic_error when the last solve did not end kSolved.
+  ConicSolutionDerivative Derivative(const ConicDerivative& perturbation);
+  // Adjoint derivative (VJP): the gradient of ℓ with respect to (P, A, b, c) given
+  // (∂ℓ/∂x, ∂ℓ/∂y, ∂ℓ/∂s); an empty vector means zero.
+  ConicDerivative AdjointDerivative(const ConicSolutionDerivative& gradient);
+
+  // True when Setup chose (or was told to use) the dense KKT path.
+  bool uses_dense_kkt() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// One-shot convenience: Setup + Solve.
+SolveResult Solve(const ConicProblem& problem, const SolverOptions& options = {});
+
+}  // namespace contactplan::opt

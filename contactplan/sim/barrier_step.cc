@@ -1,0 +1,642 @@
+#include "contactplan/sim/barrier_step.h"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "contactplan/io/error.h"
+
+namespace contactplan::sim {
+
+// Buffers of one damped Newton minimization over x ∈ Rⁿ with m barrier rows, r per contact.
+struct NewtonBuffers {
+  Eigen::VectorXd x, g, dx, Qx, Qdx;
+  Eigen::VectorXd u, u_trial, Adx, grad_u;  // u = A x + e and ∇_u Σ ψ_i (m).
+  Eigen::MatrixXd H;                        // ∇²F, lower triangle (n × n).
+  Eigen::MatrixXd HA;                       // blockdiag(∇²ψ_i) A (m × n).
+  Eigen::MatrixXd hess_u;                   // ∇²ψ_i side by side (r × m).
+  Eigen::LLT<Eigen::MatrixXd> llt;
+
+  void Resize(int n, int m, int r) {
+    x.resize(n);
+    g.resize(n);
+    dx.resize(n);
+    Qx.resize(n);
+    Qdx.resize(n);
+    u.resize(m);
+    u_trial.resize(m);
+    Adx.resize(m);
+    grad_u.resize(m);
+    H.resize(n, n);
+    HA.resize(m, n);
+    hess_u.resize(r, m);
+    llt = Eigen::LLT<Eigen::MatrixXd>(n);
+  }
+};
+
+struct BarrierWorkspace::Buffers {
+  int num_velocities = -1;
+  int num_contacts = -1;
+  int tangent_dim = -1;
+  NewtonBuffers main;       // Over v (n_v).
+  NewtonBuffers phase1;     // Over (v, s) (n_v + 1).
+  Eigen::MatrixXd Q1, A1;   // Phase-1 data: blkdiag(Q, 0) and [Jc | b], b = 1 on normal rows.
+  Eigen::VectorXd tau1;     // Phase-1 linear term [0; −t].
+  Eigen::VectorXd e;        // [φ_i / h; 0] stacked (m).
+  Eigen::VectorXd v_start;  // The strictly feasible start, where κ continuation restarts.
+  Eigen::MatrixXd Z, Y;     // Derivative buffers (m × k).
+  // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H).
+  bool converged = false;
+  double kappa = 0.0;
+
+  void Resize(const StepProblem& problem) {
+    const int n = problem.num_velocities();
+    const int n_c = problem.num_contacts();
+    if (n == num_velocities && n_c == num_contacts && problem.tangent_dim == tangent_dim) return;
+    num_velocities = n;
+    num_contacts = n_c;
+    tangent_dim = problem.tangent_dim;
+    converged = false;
+    const int r = problem.rows_per_contact();
+    const int m = r * n_c;
+    main.Resize(n, m, r);
+    phase1.Resize(n + 1, m, r);
+    Q1.setZero(n + 1, n + 1);
+    A1.setZero(m, n + 1);
+    for (int i = 0; i < n_c; ++i) A1(r * i, n) = 1.0;
+    tau1.setZero(n + 1);
+    e.setZero(m);
+    v_start.resize(n);
+  }
+};
+
+BarrierWorkspace::BarrierWorkspace() : buffers_(std::make_unique<Buffers>()) {}
+BarrierWorkspace::~BarrierWorkspace() = default;
+BarrierWorkspace::BarrierWorkspace(BarrierWorkspace&&) noexcept = default;
+BarrierWorkspace& BarrierWorkspace::operator=(BarrierWorkspace&&) noexcept = default;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kContinuationKappaStart = 1.0;  // κ_0 of the continuation.
+constexpr double kContinuationFactor = 2.0;      // κ_{k+1} = 2 κ_k.
+constexpr double kPhase1Factor = 10.0;           // t_{k+1} = 10 t_k.
+// A start must be this far inside every cone (u_n − μ‖u_t‖ in m/s): a point on the boundary up to
+// rounding (a resting contact with φ ≈ 1e-17) gives a Hessian no Cholesky factor can resolve.
+constexpr double kMinStartMargin = 1e-6;
+
+// F(x) = κ (½ xᵀ Q x − τᵀ x) + Σ_i ψ_i(u_i),  u = A x + e,  u_i = rows r i … r i + r − 1.
+struct BarrierTerms {
+  const Eigen::MatrixXd& Q;
+  const Eigen::VectorXd& tau;
+  const Eigen::MatrixXd& A;
+  const Eigen::VectorXd& e;
+  const Eigen::VectorXd& mu;
+  ConeModel cone;
+  double kappa;
+};
+
+// The barrier of one contact on u = [u_n; u_t] ∈ R^{1+D}:
+//   icecream ψ = −log(u_n² − μ² ‖u_t‖²),  pyramid ψ = −Σ_{k, ±} log(u_n ± μ u_tk).
+template <int D>
+struct ContactBarrier {
+  static constexpr int kRows = 1 + D;
+  using Vec = Eigen::Matrix<double, kRows, 1>;
+  using Mat = Eigen::Matrix<double, kRows, kRows>;
+
+  // u_n − μ ‖u_t‖ (icecream) or u_n − μ ‖u_t‖_∞ (pyramid): u is strictly inside iff this is > 0.
+  static double Margin(ConeModel cone, double mu, const Vec& u) {
+    const auto u_t = u.template tail<D>();
+    return u(0) - mu * (cone == ConeModel::kIcecream ? u_t.norm()
+                                                     : u_t.template lpNorm<Eigen::Infinity>());
+  }
+
+  // ψ(u), or +∞ unless u is strictly inside.
+  static double Value(ConeModel cone, double mu, const Vec& u) {
+    if (cone == ConeModel::kIcecream) {
+      const double mu_t = mu * u.template tail<D>().norm();
+      const double margin = u(0) - mu_t;
+      return margin > 0.0 ? -std::log(margin * (u(0) + mu_t)) : kInf;
+    }
+    double value = 0.0;
+    for (int k = 1; k <= D; ++k) {
+      const double plus = u(0) + mu * u(k);
+      const double minus = u(0) - mu * u(k);
+      if (!(plus > 0.0 && minus > 0.0)) return kInf;
+      value -= std::log(plus * minus);
+    }
+    return value;
+  }
+
+  // ψ(u) with its gradient and Hessian; u must be strictly inside.
+  static double Derivatives(ConeModel cone, double mu, const Vec& u, Vec* grad, Mat* hess) {
+    if (cone == ConeModel::kIcecream) {
+      // c = uᵀ D_μ u, D_μ = diag(1, −μ², …), a = D_μ u:
+      // ∇ψ = −2 a / c,  ∇²ψ = −2 D_μ / c + 4 a aᵀ / c².
+      const double mu_t = mu * u.template tail<D>().norm();
+      const double c = (u(0) - mu_t) * (u(0) + mu_t);
+      Vec a;
+      a(0) = u(0);
+      a.template tail<D>() = -mu * mu * u.template tail<D>();
+      *grad = (-2.0 / c) * a;
+      hess->noalias() = (4.0 / (c * c)) * a * a.transpose();
+      (*hess)(0, 0) -= 2.0 / c;
+      hess->diagonal().template tail<D>().array() += 2.0 * mu * mu / c;
+      return -std::log(c);
+    }
+    // Rows r± = u_n ± μ u_tk with coefficients b± = [1; ±μ e_k]:
+    // ∇ψ = −Σ b / r,  ∇²ψ = Σ b bᵀ / r².
+    grad->setZero();
+    hess->setZero();
+    double value = 0.0;
+    for (int k = 1; k <= D; ++k) {
+      const double plus = u(0) + mu * u(k);
+      const double minus = u(0) - mu * u(k);
+      value -= std::log(plus * minus);
+      const double p2 = 1.0 / (plus * plus);
+      const double m2 = 1.0 / (minus * minus);
+      (*grad)(0) -= 1.0 / plus + 1.0 / minus;
+      (*grad)(k) -= mu * (1.0 / plus - 1.0 / minus);
+      (*hess)(0, 0) += p2 + m2;
+      (*hess)(0, k) += mu * (p2 - m2);
+      (*hess)(k, 0) += mu * (p2 - m2);
+      (*hess)(k, k) += mu * mu * (p2 + m2);
+    }
+    return value;
+  }
+};
+
+// Σ_i ψ_i(u_i), +∞ unless every u_i is strictly inside.
+template <int D>
+double BarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
+  constexpr int R = 1 + D;
+  double value = 0.0;
+  for (int i = 0; i < terms.mu.size(); ++i) {
+    value += ContactBarrier<D>::Value(terms.cone, terms.mu(i), u.template segment<R>(R * i));
+    if (value == kInf) return kInf;
+  }
+  return value;
+}
+
+// Σ_i ψ_i(u_i) when every margin is at least kMinStartMargin, else +∞ (a start needs room).
+template <int D>
+double StartBarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
+  constexpr int R = 1 + D;
+  for (int i = 0; i < terms.mu.size(); ++i) {
+    const auto u_i = u.template segment<R>(R * i);
+    if (ContactBarrier<D>::Margin(terms.cone, terms.mu(i), u_i) < kMinStartMargin) return kInf;
+  }
+  return BarrierSum<D>(terms, u);
+}
+
+// Evaluates F(b->x), ∇F into b->g and the lower triangle of ∇²F into b->H, with u, ∇ψ_i and ∇²ψ_i.
+// b->x must be strictly feasible.
+template <int D>
+double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
+  using Barrier = ContactBarrier<D>;
+  constexpr int R = Barrier::kRows;
+  b->u.noalias() = terms.A * b->x;
+  b->u += terms.e;
+  double value = 0.0;
+  for (int i = 0; i < terms.mu.size(); ++i) {
+    typename Barrier::Vec grad;
+    typename Barrier::Mat hess;
+    value += Barrier::Derivatives(terms.cone, terms.mu(i), b->u.template segment<R>(R * i), &grad,
+                                  &hess);
+    b->grad_u.template segment<R>(R * i) = grad;
+    b->hess_u.template middleCols<R>(R * i) = hess;
+    b->HA.template middleRows<R>(R * i).noalias() = hess * terms.A.template middleRows<R>(R * i);
+  }
+  b->Qx.noalias() = terms.Q * b->x;
+  value += terms.kappa * (0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x));
+  b->g = terms.kappa * (b->Qx - terms.tau);
+  b->g.noalias() += terms.A.transpose() * b->grad_u;
+  b->H.template triangularView<Eigen::Lower>() = terms.kappa * terms.Q;
+  b->H.template triangularView<Eigen::Lower>() += terms.A.transpose() * b->HA;
+  return value;
+}
+
+// Y = blockdiag(B_0, B_1, …) X, B_i = columns r i … r i + r − 1 of `blocks` (r × r each).
+template <int D>
+void MultiplyBlockDiagonal(const Eigen::MatrixXd& blocks, const Eigen::MatrixXd& X,
+                           Eigen::MatrixXd* Y) {
+  constexpr int R = 1 + D;
+  for (int i = 0; i < blocks.cols() / R; ++i) {
+    const typename ContactBarrier<D>::Mat block = blocks.template middleCols<R>(R * i);
+    Y->template middleRows<R>(R * i).noalias() = block * X.template middleRows<R>(R * i);
+  }
+}
+
+enum class NewtonExit {
+  kConverged,
+  kNegativeLastCoordinate,
+  kMaxIterations,
+  kLineSearchFailed,
+  kNumericalFailure,
+};
+
+struct NewtonReport {
+  NewtonExit exit = NewtonExit::kNumericalFailure;
+  double value = kInf;      // F at the returned x.
+  double decrement = kInf;  // λ²/2 at the returned x.
+};
+
+// Damped Newton on F from the strictly feasible b->x; adds the steps taken to *steps. On return b
+// holds F's derivatives at b->x and, when converged, the Cholesky factor of ∇²F(b->x). With
+// `stop_at_negative_last` it also stops at the first iterate whose last coordinate is negative.
+template <int D>
+NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& options,
+                             bool stop_at_negative_last, NewtonBuffers* b, int* steps) {
+  const double alpha = options.armijo_fraction;
+  const double full_step_decrement = (1.0 - 2.0 * alpha) / 4.0;
+  NewtonReport report;
+  for (int iteration = 0;; ++iteration) {
+    report.value = Evaluate<D>(terms, b);
+    if (!std::isfinite(report.value) || !b->g.allFinite()) {
+      report.exit = NewtonExit::kNumericalFailure;
+      return report;
+    }
+    if (stop_at_negative_last && b->x(b->x.size() - 1) < 0.0) {
+      report.exit = NewtonExit::kNegativeLastCoordinate;
+      return report;
+    }
+    b->llt.compute(b->H);
+    if (b->llt.info() != Eigen::Success) {
+      report.exit = NewtonExit::kNumericalFailure;
+      return report;
+    }
+    b->dx = -b->g;
+    b->llt.solveInPlace(b->dx);
+    const double decrement_sq = -b->g.dot(b->dx);
+    report.decrement = 0.5 * decrement_sq;
+    if (!std::isfinite(decrement_sq)) {
+      report.exit = NewtonExit::kNumericalFailure;
+      return report;
+    }
+    if (report.decrement < options.newton_decrement_tol) {
+      report.exit = NewtonExit::kConverged;
+      return report;
+    }
+    if (iteration == options.max_newton_iterations) {
+      report.exit = NewtonExit::kMaxIterations;
+      return report;
+    }
+    // Backtracking on t ↦ F(x + t Δx); the quadratic part is expanded in t.
+    b->Adx.noalias() = terms.A * b->dx;
+    b->Qdx.noalias() = terms.Q * b->dx;
+    const double quadratic = 0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x);
+    const double slope = b->dx.dot(b->Qx) - terms.tau.dot(b->dx);
+    const double curvature = b->dx.dot(b->Qdx);
+    const bool take_full_step = std::sqrt(decrement_sq) <= full_step_decrement;
+    double t = 1.0;
+    bool accepted = false;
+    for (int k = 0; k < options.max_line_search_steps; ++k, t *= options.backtracking_factor) {
+      b->u_trial = b->u + t * b->Adx;
+      const double barrier = BarrierSum<D>(terms, b->u_trial);
+      if (barrier == kInf) continue;
+      const double trial = terms.kappa * (quadratic + t * (slope + 0.5 * t * curvature)) + barrier;
+      if ((take_full_step && k == 0) || trial <= report.value - alpha * t * decrement_sq) {
+        accepted = true;
+        break;
+      }
+    }
+    if (!accepted) {
+      report.exit = NewtonExit::kLineSearchFailed;
+      return report;
+    }
+    b->x += t * b->dx;
+    ++*steps;
+  }
+}
+
+// Phase 1 (header): on success leaves a strictly feasible v in w->main.x.
+template <int D>
+bool FindStrictlyFeasibleStart(const StepProblem& problem, const BarrierOptions& options,
+                               BarrierWorkspace::Buffers* w, int* steps) {
+  constexpr int R = 1 + D;
+  const int n = problem.num_velocities();
+  const int n_c = problem.num_contacts();
+  w->Q1.topLeftCorner(n, n) = problem.Q;
+  w->A1.leftCols(n) = problem.Jc;
+  double min_margin = kInf;
+  for (int i = 0; i < n_c; ++i) {
+    min_margin = std::min(min_margin, ContactBarrier<D>::Margin(options.cone, problem.mu(i),
+                                                                w->e.template segment<R>(R * i)));
+  }
+  const double s0 = 1.0 - min_margin;
+  NewtonBuffers& b = w->phase1;
+  b.x.setZero();
+  b.x(n) = s0;
+  const double nu = (options.cone == ConeModel::kIcecream ? 2.0 : 2.0 * D) * n_c;
+  const BarrierTerms terms{w->Q1, w->tau1, w->A1, w->e, problem.mu, options.cone, 1.0};
+  for (double t = nu / s0;; t *= kPhase1Factor) {
+    w->tau1(n) = -t;
+    const NewtonReport report = MinimizeBarrier<D>(terms, options, true, &b, steps);
+    if (report.exit == NewtonExit::kNegativeLastCoordinate) {
+      w->main.x = b.x.head(n);
+      return true;
+    }
+    if (report.exit != NewtonExit::kConverged || nu / t < options.phase1_tol) return false;
+  }
+}
+
+// 2 Σ log μ_i for the icecream form (its ψ on u omits it), 0 for the pyramid.
+double ObjectiveOffset(const StepProblem& problem, ConeModel cone) {
+  return cone == ConeModel::kIcecream ? 2.0 * problem.mu.array().log().sum() : 0.0;
+}
+
+BarrierStatus ToStatus(NewtonExit exit) {
+  switch (exit) {
+    case NewtonExit::kConverged:
+      return BarrierStatus::kConverged;
+    case NewtonExit::kMaxIterations:
+      return BarrierStatus::kMaxIterations;
+    case NewtonExit::kLineSearchFailed:
+      return BarrierStatus::kLineSearchFailed;
+    case NewtonExit::kNegativeLastCoordinate:
+    case NewtonExit::kNumericalFailure:
+      break;
+  }
+  return BarrierStatus::kNumericalFailure;
+}
+
+template <int D>
+void Solve(const StepProblem& problem, const BarrierOptions& options,
+           const Eigen::VectorXd* v_guess, BarrierWorkspace::Buffers* w, BarrierResult* result) {
+  constexpr int R = 1 + D;
+  const int n = problem.num_velocities();
+  const int n_c = problem.num_contacts();
+  for (int i = 0; i < n_c; ++i) {
+    w->e(R * i) = problem.phi(i) / problem.h;
+    w->e.template segment<D>(R * i + 1).setZero();
+  }
+  BarrierTerms terms{problem.Q,  problem.tau,  problem.Jc,   w->e,
+                     problem.mu, options.cone, options.kappa};
+  NewtonBuffers& b = w->main;
+  w->converged = false;
+  result->newton_iterations = 0;
+  result->phase1_iterations = 0;
+  result->continuation_stages = 0;
+  result->v.resize(n);
+  result->lambda.resize(R * n_c);
+  result->beta.resize(options.cone == ConeModel::kPyramid ? 2 * D * n_c : 0);
+
+  // Start: the best strictly feasible one of v = Q⁻¹τ (where ½ vᵀQv − τᵀv = −½ τᵀv), v = 0 and
+  // the caller's guess.
+  b.llt.compute(problem.Q);
+  if (b.llt.info() != Eigen::Success) {
+    throw io::InputError("", "Q", "a symmetric positive definite matrix");
+  }
+  b.x = problem.tau;
+  b.llt.solveInPlace(b.x);
+  b.u_trial.noalias() = problem.Jc * b.x;
+  b.u_trial += w->e;
+  const double free_value =
+      -0.5 * options.kappa * problem.tau.dot(b.x) + StartBarrierSum<D>(terms, b.u_trial);
+  const double zero_value = StartBarrierSum<D>(terms, w->e);
+  if (zero_value < free_value) b.x.setZero();
+  double start_value = std::min(zero_value, free_value);
+  if (v_guess != nullptr) {
+    b.u_trial.noalias() = problem.Jc * *v_guess;
+    b.u_trial += w->e;
+    b.Qx.noalias() = problem.Q * *v_guess;
+    const double guess_value =
+        options.kappa * (0.5 * v_guess->dot(b.Qx) - problem.tau.dot(*v_guess)) +
+        StartBarrierSum<D>(terms, b.u_trial);
+    if (guess_value < start_value) {
+      b.x = *v_guess;
+      start_value = guess_value;
+    }
+  }
+  if (start_value == kInf &&
+      !FindStrictlyFeasibleStart<D>(problem, options, w, &result->phase1_iterations)) {
+    result->status = BarrierStatus::kInfeasibleStart;
+    result->v.setConstant(std::numeric_limits<double>::quiet_NaN());
+    result->lambda.setConstant(std::numeric_limits<double>::quiet_NaN());
+    result->beta.setConstant(std::numeric_limits<double>::quiet_NaN());
+    result->kappa = options.kappa;
+    result->objective = kInf;
+    result->newton_decrement = kInf;
+    result->stationarity_residual = kInf;
+    return;
+  }
+
+  // At κ directly unless continuation is requested up front; on a stall it restarts from the start.
+  const bool can_continue =
+      options.continuation != ContinuationMode::kNever && options.kappa > kContinuationKappaStart;
+  bool continuation = can_continue && options.continuation == ContinuationMode::kAlways;
+  NewtonReport report;
+  if (!continuation) {
+    w->v_start = b.x;
+    report = MinimizeBarrier<D>(terms, options, false, &b, &result->newton_iterations);
+    continuation = can_continue && (report.exit == NewtonExit::kMaxIterations ||
+                                    report.exit == NewtonExit::kLineSearchFailed);
+    if (continuation) b.x = w->v_start;
+  }
+  if (continuation) {
+    for (double kappa = kContinuationKappaStart;;
+         kappa = std::min(kContinuationFactor * kappa, options.kappa)) {
+      terms.kappa = kappa;
+      ++result->continuation_stages;
+      report = MinimizeBarrier<D>(terms, options, false, &b, &result->newton_iterations);
+      if (report.exit != NewtonExit::kConverged || kappa == options.kappa) break;
+    }
+  }
+
+  result->status = ToStatus(report.exit);
+  result->kappa = terms.kappa;
+  result->v = b.x;
+  result->lambda = (-1.0 / terms.kappa) * b.grad_u;
+  for (int i = 0; i < n_c; ++i) {
+    result->lambda(R * i) *= problem.mu(i);
+    if (options.cone == ConeModel::kPyramid) {
+      for (int j = 0; j < 2 * D; ++j) {
+        const double sign = j % 2 == 0 ? 1.0 : -1.0;
+        const double row = b.u(R * i) + sign * problem.mu(i) * b.u(R * i + 1 + j / 2);
+        result->beta(2 * D * i + j) = 1.0 / (terms.kappa * row);
+      }
+    }
+  }
+  result->objective = report.value + ObjectiveOffset(problem, options.cone);
+  result->newton_decrement = report.decrement;
+  result->stationarity_residual = b.g.template lpNorm<Eigen::Infinity>() / terms.kappa;
+  w->converged = result->status == BarrierStatus::kConverged;
+  w->kappa = terms.kappa;
+}
+
+template <int D>
+void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent,
+                   BarrierWorkspace::Buffers* w, StepDerivatives* out) {
+  constexpr int R = 1 + D;
+  const int n = problem.num_velocities();
+  const int n_c = problem.num_contacts();
+  const int k = static_cast<int>(tangent.dtau.cols());
+  const NewtonBuffers& b = w->main;
+  w->Z.resize(R * n_c, k);
+  w->Y.resize(R * n_c, k);
+  out->dv.resize(n, k);
+  out->dlambda.resize(R * n_c, k);
+  // Z = ∂Jc/∂p v* + [∂φ/∂p / h; 0], the explicit part of ∂u/∂p.
+  w->Z.setZero();
+  for (int i = 0; i < n_c; ++i) w->Z.row(R * i) = tangent.dphi.row(i) / problem.h;
+  for (int c = 0; c < static_cast<int>(tangent.dJc.size()); ++c) {
+    w->Z.col(c).noalias() += tangent.dJc[c] * b.x;
+  }
+  // H ∂v/∂p = κ ∂τ/∂p − Jcᵀ blockdiag(∇²ψ) Z − (∂Jc/∂p)ᵀ ∇ψ.
+  MultiplyBlockDiagonal<D>(b.hess_u, w->Z, &w->Y);
+  out->dv = w->kappa * tangent.dtau;
+  out->dv.noalias() -= problem.Jc.transpose() * w->Y;
+  for (int c = 0; c < static_cast<int>(tangent.dJc.size()); ++c) {
+    out->dv.col(c).noalias() -= tangent.dJc[c].transpose() * b.grad_u;
+  }
+  b.llt.solveInPlace(out->dv);
+  // ∂f/∂p = −(1/κ) blockdiag(∇²ψ) ∂u/∂p; ∂λ/∂p scales the normal rows by μ.
+  w->Z.noalias() += problem.Jc * out->dv;
+  MultiplyBlockDiagonal<D>(b.hess_u, w->Z, &w->Y);
+  out->dlambda = (-1.0 / w->kappa) * w->Y;
+  for (int i = 0; i < n_c; ++i) out->dlambda.row(R * i) *= problem.mu(i);
+}
+
+template <int D>
+double EvaluateObjective(const StepProblem& problem, ConeModel cone, double kappa,
+                         const Eigen::VectorXd& v, Eigen::VectorXd* gradient,
+                         Eigen::MatrixXd* hessian) {
+  constexpr int R = 1 + D;
+  const int n_c = problem.num_contacts();
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(R * n_c);
+  for (int i = 0; i < n_c; ++i) e(R * i) = problem.phi(i) / problem.h;
+  NewtonBuffers b;
+  b.Resize(problem.num_velocities(), R * n_c, R);
+  const BarrierTerms terms{problem.Q, problem.tau, problem.Jc, e, problem.mu, cone, kappa};
+  b.u_trial = problem.Jc * v + e;
+  if (BarrierSum<D>(terms, b.u_trial) == kInf) return kInf;
+  b.x = v;
+  const double value = Evaluate<D>(terms, &b) + ObjectiveOffset(problem, cone);
+  if (gradient != nullptr) *gradient = b.g;
+  if (hessian != nullptr) *hessian = b.H.selfadjointView<Eigen::Lower>();
+  return value;
+}
+
+// Throws io::InputError for `field` unless `condition`. `expected` is a message, or a callable that
+// builds one (only on failure, so that validation does not allocate).
+void Require(bool condition, const char* field, const char* expected) {
+  if (!condition) throw io::InputError("", field, expected);
+}
+template <typename Message>
+void Require(bool condition, const char* field, const Message& expected) {
+  if (!condition) throw io::InputError("", field, expected());
+}
+
+void ValidateKappa(double kappa) {
+  Require(std::isfinite(kappa) && kappa > 0.0, "kappa", "a finite positive barrier weight");
+}
+
+void ValidateOptions(const BarrierOptions& options) {
+  ValidateKappa(options.kappa);
+  Require(options.max_newton_iterations >= 1, "max_newton_iterations", "at least 1");
+  Require(options.newton_decrement_tol > 0.0, "newton_decrement_tol", "a positive tolerance");
+  Require(options.armijo_fraction > 0.0 && options.armijo_fraction < 0.5, "armijo_fraction",
+          "a value in (0, 0.5)");
+  Require(options.backtracking_factor > 0.0 && options.backtracking_factor < 1.0,
+          "backtracking_factor", "a value in (0, 1)");
+  Require(options.max_line_search_steps >= 1, "max_line_search_steps", "at least 1");
+  Require(options.phase1_tol > 0.0, "phase1_tol", "a positive tolerance");
+}
+
+void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tangent) {
+  const auto k = tangent.dtau.cols();
+  Require(tangent.dtau.rows() == problem.num_velocities() && tangent.dtau.allFinite(), "dtau", [&] {
+    return "a finite matrix with " + std::to_string(problem.num_velocities()) + " rows";
+  });
+  Require(tangent.dphi.rows() == problem.num_contacts() && tangent.dphi.cols() == k &&
+              tangent.dphi.allFinite(),
+          "dphi", [&] {
+            return "a finite " + std::to_string(problem.num_contacts()) + "x" + std::to_string(k) +
+                   " matrix (one column per parameter, as dtau)";
+          });
+  Require(tangent.dJc.empty() || static_cast<Eigen::Index>(tangent.dJc.size()) == k, "dJc",
+          [&] { return "empty or " + std::to_string(k) + " matrices (one per parameter)"; });
+  for (const Eigen::MatrixXd& dJ : tangent.dJc) {
+    Require(dJ.rows() == problem.Jc.rows() && dJ.cols() == problem.Jc.cols() && dJ.allFinite(),
+            "dJc", "finite matrices shaped like Jc");
+  }
+}
+
+}  // namespace
+
+const char* ToString(BarrierStatus status) {
+  switch (status) {
+    case BarrierStatus::kConverged:
+      return "converged";
+    case BarrierStatus::kMaxIterations:
+      return "max_iterations";
+    case BarrierStatus::kLineSearchFailed:
+      return "line_search_failed";
+    case BarrierStatus::kInfeasibleStart:
+      return "infeasible_start";
+    case BarrierStatus::kNumericalFailure:
+      break;
+  }
+  return "numerical_failure";
+}
+
+std::string BarrierResult::Summary() const {
+  std::ostringstream out;
+  out << ToString(status) << ": " << newton_iterations << " Newton steps (" << phase1_iterations
+      << " phase 1, " << continuation_stages << " continuation stages), kappa " << kappa
+      << ", decrement " << newton_decrement << ", stationarity residual " << stationarity_residual;
+  return out.str();
+}
+
+void SolveBarrierStep(const StepProblem& problem, const BarrierOptions& options,
+                      BarrierWorkspace* workspace, BarrierResult* result,
+                      const Eigen::VectorXd* v_guess) {
+  ValidateStepProblem(problem);
+  ValidateOptions(options);
+  if (v_guess != nullptr) {
+    Require(v_guess->size() == problem.num_velocities() && v_guess->allFinite(), "v_guess", [&] {
+      return "a finite vector of " + std::to_string(problem.num_velocities()) + " velocities";
+    });
+  }
+  BarrierWorkspace::Buffers& w = workspace->buffers();
+  w.Resize(problem);
+  if (problem.tangent_dim == 1) {
+    Solve<1>(problem, options, v_guess, &w, result);
+  } else {
+    Solve<2>(problem, options, v_guess, &w, result);
+  }
+}
+
+bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblemTangent& tangent,
+                                   BarrierWorkspace* workspace, StepDerivatives* derivatives) {
+  ValidateTangent(problem, tangent);
+  BarrierWorkspace::Buffers& w = workspace->buffers();
+  if (!w.converged || w.num_velocities != problem.num_velocities() ||
+      w.num_contacts != problem.num_contacts() || w.tangent_dim != problem.tangent_dim) {
+    return false;
+  }
+  if (problem.tangent_dim == 1) {
+    Differentiate<1>(problem, tangent, &w, derivatives);
+  } else {
+    Differentiate<2>(problem, tangent, &w, derivatives);
+  }
+  return true;
+}
+
+double EvaluateBarrierObjective(const StepProblem& problem, ConeModel cone, double kappa,
+                                const Eigen::VectorXd& v, Eigen::VectorXd* gradient,
+                                Eigen::MatrixXd* hessian) {
+  ValidateStepProblem(problem);
+  ValidateKappa(kappa);
+  Require(v.size() == problem.num_velocities() && v.allFinite(), "v", [&] {
+    return "a finite vector of " + std::to_string(problem.num_velocities()) + " velocities";
+  });
+  return problem.tangent_dim == 1
+             ? EvaluateObjective<1>(problem, cone, kappa, v, gradient, hessian)
+             : EvaluateObjective<2>(problem, cone, kappa, v, gradient, hessian);
+}
+
+}  // namespace contactplan::sim

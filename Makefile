@@ -27,7 +27,7 @@ demo: build
 	@echo "demo: trajectory written to out/demo/traj.json"
 
 bench: build
-	$(CLI) bench conic --json
+	$(CLI) bench conic --json --sdplib $(or $(CONTACTPLAN_SDPLIB),../shared/data/sdplib)
 	$(CLI) bench sim --json
 
 format:

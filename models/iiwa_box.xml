@@ -39,7 +39,9 @@
 
   <worldbody>
     <light pos="0 0 2.5" dir="0 0 -1" directional="true"/>
-    <geom name="table" class="environment" type="box" pos="0.4 0 -0.025" size="0.8 0.6 0.025"/>
+    <!-- The table top is a plane: MuJoCo 2.2.2's box-box narrow phase reports half the signed
+         distance within about 1e-5 m of contact, which a resting box on a box table hits. -->
+    <geom name="table" class="environment" type="plane" pos="0.4 0 0" size="0.8 0.6 0.025"/>
 
     <body name="base" childclass="robot">
       <geom name="base" class="environment" type="cylinder" pos="0 0 0.075" size="0.1 0.075"

@@ -11,12 +11,12 @@
 
 namespace {
 
-struct Run {
+struct CliRun {
   int exit_code;
   std::string output;  // stdout and stderr together.
 };
 
-Run RunCli(const std::string& args) {
+CliRun RunCli(const std::string& args) {
   const std::string command = std::string(CONTACTPLAN_CLI) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return {-1, "popen failed"};
@@ -58,7 +58,7 @@ class CliTest : public ::testing::Test {
   }
 
   void ExpectBadInput(const std::string& args, const std::string& must_mention) {
-    const Run run = RunCli(args);
+    const CliRun run = RunCli(args);
     EXPECT_EQ(run.exit_code, 2) << args << "\n" << run.output;
     EXPECT_NE(run.output.find(must_mention), std::string::npos)
         << "message does not mention '" << must_mention << "':\n"
@@ -70,7 +70,7 @@ class CliTest : public ::testing::Test {
 
 TEST_F(CliTest, VersionAndHelpExitZero) {
   EXPECT_EQ(RunCli("--version").exit_code, 0);
-  const Run help = RunCli("info --help");
+  const CliRun help = RunCli("info --help");
   EXPECT_EQ(help.exit_code, 0);
   EXPECT_NE(help.output.find("--set"), std::string::npos);
 }
@@ -78,7 +78,7 @@ TEST_F(CliTest, VersionAndHelpExitZero) {
 TEST_F(CliTest, InfoOnEveryShippedTaskSucceeds) {
   for (const auto& entry : std::filesystem::directory_iterator(SourceDir() + "/tasks")) {
     if (entry.path().extension() != ".yaml") continue;
-    const Run run = RunCli("info " + entry.path().string());
+    const CliRun run = RunCli("info " + entry.path().string());
     EXPECT_EQ(run.exit_code, 0) << entry.path() << "\n" << run.output;
     EXPECT_NE(run.output.find("dofs"), std::string::npos) << run.output;
   }
@@ -102,7 +102,7 @@ TEST_F(CliTest, BadInputExitsTwoNamingTheField) {
 TEST_F(CliTest, SimWritesATrajectoryWhoseStepsChainAndRejectsBadVectors) {
   const std::string task = TaskWith("", "");
   const std::string out = (dir_ / "traj.json").string();
-  const Run run = RunCli("sim " + task + " --steps 3 --derivatives --json --out " + out);
+  const CliRun run = RunCli("sim " + task + " --steps 3 --derivatives --json --out " + out);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   // One JSON object per step on stdout, each with its state, command, impulses and derivatives.
   int objects = 0;
@@ -124,7 +124,7 @@ TEST_F(CliTest, SimWritesATrajectoryWhoseStepsChainAndRejectsBadVectors) {
   ExpectBadInput("sim " + task + " --steps 0", "--steps");
   const std::string csv = (dir_ / "u.csv").string();
   std::ofstream(csv) << "u0,u1,u2,u3\n0,0,0,0\n0,0,zero,0\n";
-  const Run bad_csv = RunCli("sim " + task + " --inputs " + csv);
+  const CliRun bad_csv = RunCli("sim " + task + " --inputs " + csv);
   EXPECT_EQ(bad_csv.exit_code, 2) << bad_csv.output;
   EXPECT_NE(bad_csv.output.find("u.csv:3"), std::string::npos) << bad_csv.output;
 }

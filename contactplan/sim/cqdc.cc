@@ -1,5 +1,6 @@
 #include "contactplan/sim/cqdc.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -274,7 +275,24 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
             }
           }
         }
-        FillContactRows(perturbed_contacts_, matched, sign > 0 ? J_plus : J_minus);
+        // Rows in the reference tangent frame carried to the perturbed normal (the narrow phase's
+        // own basis may switch branches between q and q ± step).
+        Eigen::MatrixXd& J_moved = sign > 0 ? J_plus : J_minus;
+        const int rows = problem_.rows_per_contact();
+        const int offset = frozen_objects_ ? model_->nv_o() : 0;
+        for (size_t k = 0; k < used_contacts_.size(); ++k) {
+          if (matched[k] < 0) {
+            J_moved.middleRows(rows * k, rows).setZero();
+            continue;
+          }
+          const contact::Contact& c = contacts_[used_contacts_[k]];
+          const contact::Contact& p = perturbed_contacts_[matched[k]];
+          const Eigen::Vector3d t1 = (c.t1_W - c.t1_W.dot(p.n_W) * p.n_W).normalized();
+          const auto J = p.J_c.middleCols(offset, num_decision_);
+          J_moved.row(rows * k) = p.n_W.transpose() * J;
+          J_moved.row(rows * k + 1) = t1.transpose() * J;
+          if (rows == 3) J_moved.row(rows * k + 2) = p.n_W.cross(t1).transpose() * J;
+        }
       }
       tangent_q_.dJc[static_cast<size_t>(j)] = (J_plus - J_minus) / (2 * step);
     }

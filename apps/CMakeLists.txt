@@ -7,6 +7,10 @@ target_link_libraries(contactplan_cli PUBLIC contactplan_opt)
 target_compile_definitions(contactplan_cli PRIVATE
   CONTACTPLAN_CVXOPT_PEER="${PROJECT_SOURCE_DIR}/contactplan/opt/test/cvxopt_peer.py")
 
+# `plan` and `bench mpc` (cmd_plan.h): the local planners of contactplan/plan/local.
+target_sources(contactplan_cli PRIVATE cmd_plan.cc bench_mpc.cc)
+target_link_libraries(contactplan_cli PUBLIC contactplan_plan_local)
+
 add_executable(contactplan main.cc)
 target_compile_definitions(contactplan PRIVATE CONTACTPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(contactplan PRIVATE contactplan_cli)
@@ -24,4 +28,7 @@ if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(cli_conic_test SOURCES test/cli_conic_test.cc LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_conic_test PRIVATE CONTACTPLAN_CLI="$<TARGET_FILE:contactplan>")
   add_dependencies(cli_conic_test contactplan)
+  contactplan_add_test(cli_plan_test SOURCES test/cli_plan_test.cc LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(cli_plan_test PRIVATE CONTACTPLAN_CLI="$<TARGET_FILE:contactplan>")
+  add_dependencies(cli_plan_test contactplan)
 endif()

@@ -5,6 +5,7 @@
 #include "apps/cli_common.h"
 #include "apps/cmd_conic.h"
 #include "apps/cmd_info.h"
+#include "apps/cmd_plan.h"
 #include "apps/cmd_sim.h"
 
 int main(int argc, char** argv) {
@@ -15,6 +16,7 @@ int main(int argc, char** argv) {
   contactplan::cli::RegisterInfoCommand(&app, &exit_code);
   contactplan::cli::RegisterSimCommand(&app, &exit_code);
   contactplan::cli::RegisterConicCommands(&app, &exit_code);
+  contactplan::cli::RegisterPlanCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -88,7 +88,10 @@ TEST_F(CliTest, BadInputExitsTwoNamingTheField) {
   ExpectBadInput("info " + (dir_ / "absent.yaml").string(), "absent.yaml");
   ExpectBadInput("info " + TaskWith("h: ", "h: -"), "sim.h");
   ExpectBadInput("info " + TaskWith("stiffness: [", "stiffness: [-"), "robot.stiffness");
-  ExpectBadInput("info " + TaskWith("objects: [ball]", "objects: [cube]"), "objects[0]");
+  ExpectBadInput("info " + TaskWith("", "") +
+                     " --set objects=[cube] --set 'start.objects={cube: [0, 0.25, 0]}'"
+                     " --set goal.object=cube",
+                 "objects[0]");
   ExpectBadInput("info " + TaskWith("objects:", "objects: {\n"), "task.yaml");
   ExpectBadInput("info " + TaskWith("", "") + " --set sim.h=.nan", "sim.h");
   ExpectBadInput("info " + TaskWith("", "") + " --set contact.detection_distance=-1",
@@ -96,7 +99,7 @@ TEST_F(CliTest, BadInputExitsTwoNamingTheField) {
   ExpectBadInput("info " + TaskWith("", "") + " --set start.q_r=[0]", "start.q_r");
   ExpectBadInput("info " + TaskWith("", "") + " --set robot.joints=[nosuchjoint,a,b,c]",
                  "nosuchjoint");
-  ExpectBadInput("info --no-such-flag", "no-such-flag");
+  ExpectBadInput("info " + TaskWith("", "") + " --no-such-flag", "no-such-flag");
 }
 
 TEST_F(CliTest, SimWritesATrajectoryWhoseStepsChainAndRejectsBadVectors) {

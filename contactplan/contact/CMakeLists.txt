@@ -13,5 +13,5 @@ if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(tangent_basis_test SOURCES test/tangent_basis_test.cc
                        LIBS contactplan_contact)
   contactplan_add_test(contact_allocation_test SOURCES test/contact_allocation_test.cc
-                       LIBS contactplan_contact_test_util)
+                       LIBS contactplan_contact_test_util contactplan_testing)
 endif()

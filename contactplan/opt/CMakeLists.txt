@@ -24,5 +24,5 @@ if(CONTACTPLAN_BUILD_TESTS)
                        test/conic_solver_derivative_test.cc test/conic_solver_warm_start_test.cc
                        LIBS contactplan_opt)
   contactplan_add_test(conic_solver_alloc_test SOURCES test/conic_solver_alloc_test.cc
-                       LIBS contactplan_opt)
+                       LIBS contactplan_opt contactplan_testing)
 endif()

@@ -5,9 +5,11 @@ target_link_libraries(contactplan_sim PUBLIC Eigen3::Eigen contactplan_io contac
 
 if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(sim_barrier_step_test SOURCES test/barrier_step_test.cc LIBS contactplan_sim)
-  # Its own binary: it replaces the global operator new to count allocations.
+  # Allocation tests are their own binaries: they link the counting allocator.
   contactplan_add_test(sim_barrier_step_alloc_test SOURCES test/barrier_step_alloc_test.cc
-                       LIBS contactplan_sim)
+                       LIBS contactplan_sim contactplan_testing)
+  contactplan_add_test(sim_cqdc_alloc_test SOURCES test/cqdc_alloc_test.cc
+                       LIBS contactplan_sim contactplan_testing)
   contactplan_add_test(sim_cqdc_test SOURCES test/cqdc_test.cc LIBS contactplan_sim)
   contactplan_add_test(sim_randomized_test SOURCES test/randomized_test.cc LIBS contactplan_sim)
 endif()

@@ -74,9 +74,9 @@ void CqdcSimulator::FillContactRows(const contact::ContactSet& contacts,
     }
     const contact::Contact& c = contacts[indices[k]];
     const auto J = c.J_c.middleCols(offset, num_decision_);
-    Jc.row(rows * k) = c.n_W.transpose() * J;
-    Jc.row(rows * k + 1) = c.t1_W.transpose() * J;
-    if (rows == 3) Jc.row(rows * k + 2) = c.t2_W.transpose() * J;
+    Jc.row(rows * k).noalias() = c.n_W.transpose() * J;
+    Jc.row(rows * k + 1).noalias() = c.t1_W.transpose() * J;
+    if (rows == 3) Jc.row(rows * k + 2).noalias() = c.t2_W.transpose() * J;
   }
 }
 
@@ -227,28 +227,26 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   const int r0 = num_decision_ - nr;
   model_->IntegrateJacobians(q, result_.v, h, D_q_, D_v_);
 
-  // B: parameters u (n_r); ∂τ/∂u = [0; h K_r], zero for a command clamped at its limit.
-  tangent_u_.dtau.setZero(num_decision_, nr);
+  // One tangent for B and A: columns 0 … n_r − 1 are u, with ∂τ/∂u = [0; h K_r] (zero for a
+  // command clamped at its limit); columns n_r … n_r + n_v − 1 are δ (q ⊕ δ), with ∂τ/∂δ = −h K_r
+  // on the robot block and ∂φ/∂δ = nᵀ J_c.
+  const int k_total = nr + nv;
+  tangent_.dtau.setZero(num_decision_, k_total);
   for (int i = 0; i < nr; ++i) {
-    tangent_u_.dtau(r0 + i, i) = clamped_[i] ? 0.0 : h * K[i];
+    tangent_.dtau(r0 + i, i) = clamped_[i] ? 0.0 : h * K[i];
+    tangent_.dtau(r0 + i, nv + i) = -h * K[i];  // Column n_r + (n_v − n_r + i): δ of joint i.
   }
-  tangent_u_.dphi.setZero(nc, nr);
-  tangent_u_.dJc.clear();
-  if (!Differentiate(tangent_u_, &derivatives_u_)) return;
-
-  // A: parameters δ (n_v), q ⊕ δ; ∂τ/∂δ = −h K_r on the robot block, ∂φ/∂δ = nᵀ J_c.
-  tangent_q_.dtau.setZero(num_decision_, nv);
-  for (int i = 0; i < nr; ++i) tangent_q_.dtau(r0 + i, nv - nr + i) = -h * K[i];
-  tangent_q_.dphi.resize(nc, nv);
+  tangent_.dphi.resize(nc, k_total);
+  tangent_.dphi.leftCols(nr).setZero();
   for (int k = 0; k < nc; ++k) {
     const contact::Contact& c = contacts_[used_contacts_[k]];
-    tangent_q_.dphi.row(k) = c.n_W.transpose() * c.J_c;
+    tangent_.dphi.row(k).tail(nv).noalias() = c.n_W.transpose() * c.J_c;
   }
-  tangent_q_.dJc.clear();
+  tangent_.dJc.clear();
   if (options_.include_dJ_dq) {
     // ∂Jc/∂δ_j by central differences of the contact rows. Each contact is matched in the
     // perturbed set by its geom pair and nearest witness point (narrow phases may reorder points).
-    tangent_q_.dJc.assign(nv, Eigen::MatrixXd::Zero(problem_.Jc.rows(), num_decision_));
+    tangent_.dJc.assign(k_total, Eigen::MatrixXd::Zero(problem_.Jc.rows(), num_decision_));
     Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_);
     Eigen::MatrixXd J_minus(problem_.Jc.rows(), num_decision_);
     Eigen::VectorXd q_moved(nq), direction(nv);
@@ -289,27 +287,27 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
           const contact::Contact& p = perturbed_contacts_[matched[k]];
           const Eigen::Vector3d t1 = (c.t1_W - c.t1_W.dot(p.n_W) * p.n_W).normalized();
           const auto J = p.J_c.middleCols(offset, num_decision_);
-          J_moved.row(rows * k) = p.n_W.transpose() * J;
-          J_moved.row(rows * k + 1) = t1.transpose() * J;
-          if (rows == 3) J_moved.row(rows * k + 2) = p.n_W.cross(t1).transpose() * J;
+          J_moved.row(rows * k).noalias() = p.n_W.transpose() * J;
+          J_moved.row(rows * k + 1).noalias() = t1.transpose() * J;
+          if (rows == 3) J_moved.row(rows * k + 2).noalias() = p.n_W.cross(t1).transpose() * J;
         }
       }
-      tangent_q_.dJc[static_cast<size_t>(j)] = (J_plus - J_minus) / (2 * step);
+      tangent_.dJc[static_cast<size_t>(nr + j)] = (J_plus - J_minus) / (2 * step);
     }
     data_.SetConfiguration(q);
   }
-  if (!Differentiate(tangent_q_, &derivatives_q_)) return;
+  if (!Differentiate(tangent_, &derivatives_)) return;
 
   // Embed the decision-variable derivatives into v (zero object rows when frozen).
   dv_u_full_.setZero(nv, nr);
-  dv_u_full_.bottomRows(num_decision_) = derivatives_u_.dv;
+  dv_u_full_.bottomRows(num_decision_) = derivatives_.dv.leftCols(nr);
   result_.B.noalias() = D_v_ * dv_u_full_;
-  result_.dlambda_du = derivatives_u_.dlambda;
+  result_.dlambda_du = derivatives_.dlambda.leftCols(nr);
 
   model_->ConfigurationJacobian(q, E_);
   model_->ConfigurationJacobianInverse(q, E_inv_);
   dv_q_full_.setZero(nv, nv);
-  dv_q_full_.bottomRows(num_decision_) = derivatives_q_.dv;
+  dv_q_full_.bottomRows(num_decision_) = derivatives_.dv.rightCols(nv);
   dq_ddelta_.noalias() = D_q_ * E_;
   dq_ddelta_.noalias() += D_v_ * dv_q_full_;
   result_.A.noalias() = dq_ddelta_ * E_inv_;

@@ -123,8 +123,8 @@ class CqdcSimulator {
   std::vector<mjtNum> jacp_;  // 3 × nv_mj subtree-COM Jacobian.
   // Derivative scratch.
   Eigen::MatrixXd M_, D_q_, D_v_, E_, E_inv_, dq_ddelta_, dv_u_full_, dv_q_full_;
-  StepProblemTangent tangent_u_, tangent_q_;
-  StepDerivatives derivatives_u_, derivatives_q_;
+  StepProblemTangent tangent_;  // Columns: u (n_r), then δ (n_v).
+  StepDerivatives derivatives_;
 };
 
 }  // namespace contactplan::sim

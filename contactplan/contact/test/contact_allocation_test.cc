@@ -1,32 +1,17 @@
-// ContactQuery::Compute allocates nothing once its ContactSet has reached its size: global
-// operator new is replaced by a counting one (this test is its own executable).
+// ContactQuery::Compute allocates nothing once its ContactSet has reached its size
+// (contactplan/testing/counting_allocator.h).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "contactplan/contact/contact_query.h"
 #include "contactplan/contact/test/test_scene.h"
-
-namespace {
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  ++allocations;
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#include "contactplan/testing/counting_allocator.h"
 
 namespace contactplan::contact {
 namespace {
+
+using contactplan::testing::CountAllocations;
 
 TEST(ContactAllocationTest, RepeatedComputeAllocatesNothing) {
   const auto model = test::LoadScene(test::AllegroClassHandMjcf(), test::AllegroClassHandTask());
@@ -41,24 +26,22 @@ TEST(ContactAllocationTest, RepeatedComputeAllocatesNothing) {
     data.SetConfiguration(q);
     query.Compute(&data, &contacts);
   }
-  const long before = allocations.load();
   int total = 0;
-  for (int repeat = 0; repeat < 10; ++repeat) {
-    for (const Eigen::VectorXd& q : configurations) {
-      data.SetConfiguration(q);
-      query.Compute(&data, &contacts, repeat % 2 == 0);
-      total += contacts.size();
+  const long during = CountAllocations([&] {
+    for (int repeat = 0; repeat < 10; ++repeat) {
+      for (const Eigen::VectorXd& q : configurations) {
+        data.SetConfiguration(q);
+        query.Compute(&data, &contacts, repeat % 2 == 0);
+        total += contacts.size();
+      }
     }
-  }
-  const long during = allocations.load() - before;
+  });
   EXPECT_EQ(during, 0) << "allocations during " << 10 * configurations.size() << " Compute calls";
   EXPECT_GT(total, 0);
 
   // The counter works: a fresh set must allocate.
-  const long fresh_before = allocations.load();
   ContactSet fresh;
-  query.Compute(&data, &fresh);
-  EXPECT_GT(allocations.load() - fresh_before, 0);
+  EXPECT_GT(CountAllocations([&] { query.Compute(&data, &fresh); }), 0);
 }
 
 }  // namespace

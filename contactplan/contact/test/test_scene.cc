@@ -12,6 +12,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <stdexcept>
 
 #include "contactplan/model/task.h"
 
@@ -37,15 +38,17 @@ std::shared_ptr<const model::Model> LoadScene(const std::string& mjcf,
 std::vector<std::string> RepositoryTaskFiles() {
   std::vector<std::string> files;
   const char* root = std::getenv("CONTACTPLAN_SOURCE_DIR");
-  if (root == nullptr) return files;
+  if (root == nullptr)
+    throw std::runtime_error("CONTACTPLAN_SOURCE_DIR is not set (ctest sets it)");
   const fs::path tasks = fs::path(root) / "tasks";
-  if (!fs::is_directory(tasks)) return files;
-  for (const auto& entry : fs::recursive_directory_iterator(tasks)) {
+  // Task files only: tasks/goals/ holds goal generators, not tasks.
+  for (const auto& entry : fs::directory_iterator(tasks)) {
     if (entry.is_regular_file() && entry.path().extension() == ".yaml") {
       files.push_back(entry.path().string());
     }
   }
   std::sort(files.begin(), files.end());
+  if (files.empty()) throw std::runtime_error("no task files in " + tasks.string());
   return files;
 }
 

@@ -1,0 +1,108 @@
+#include "apps/bench_mpc.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <nlohmann/json.hpp>
+
+#include "apps/cli_common.h"
+#include "contactplan/io/error.h"
+#include "contactplan/plan/local/goal_set.h"
+#include "contactplan/plan/local/mpc.h"
+#include "contactplan/plan/local/planner_options.h"
+#include "contactplan/plan/local/validation.h"
+
+namespace contactplan::cli {
+namespace {
+
+// The q-quantile by the nearest-rank rule (NaN for no values).
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const size_t rank = static_cast<size_t>(std::ceil(q * static_cast<double>(values.size())));
+  return values[std::min(values.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+constexpr double kSettleTime = 0.5;
+
+}  // namespace
+
+int RunMpcBench(const MpcBenchOptions& options) {
+  if (options.goals < 1) throw io::InputError("", "--goals", "an integer >= 1");
+  if (options.seed < 0) throw io::InputError("", "--seed", "an integer >= 0");
+  const std::string set_path = std::filesystem::exists(options.task)
+                                   ? options.task
+                                   : options.goals_dir + "/" + options.task + ".yaml";
+  const plan::GoalSet set = plan::ParseGoalSet(set_path);
+  std::vector<plan::LocalModelKind> kinds;
+  for (const std::string& name : options.models) {
+    kinds.push_back(plan::ParseLocalModelKind(name, "--model"));
+  }
+  if (kinds.empty()) {
+    kinds = {plan::LocalModelKind::kMotionSet, plan::LocalModelKind::kExactTaylor,
+             plan::LocalModelKind::kSmoothedTaylor, plan::LocalModelKind::kRandomized};
+  }
+  const auto base = model::Model::Load(model::ParseTaskFile(set.task_file, options.overrides));
+  std::vector<std::vector<std::string>> goals;
+  for (int i = 0; i < options.goals; ++i) {
+    goals.push_back(plan::GoalOverrides(set, *base, static_cast<uint64_t>(options.seed), i));
+  }
+
+  for (plan::LocalModelKind kind : kinds) {
+    std::vector<double> position, orientation, step_ms;
+    int successes = 0;
+    const auto start = std::chrono::steady_clock::now();
+    for (int i = 0; i < options.goals; ++i) {
+      std::vector<std::string> overrides = options.overrides;
+      overrides.insert(overrides.end(), goals[static_cast<size_t>(i)].begin(),
+                       goals[static_cast<size_t>(i)].end());
+      overrides.push_back(std::string("planner.model=") + plan::ToString(kind));
+      overrides.push_back("planner.plant=mujoco");
+      const auto model = model::Model::Load(model::ParseTaskFile(set.task_file, overrides));
+      plan::MpcOptions mpc = plan::ParsePlannerOptions(model->task()).mpc;
+      mpc.trajopt.randomized.threads = 1;
+      plan::MpcController controller(model, mpc);
+      const plan::MpcResult result = controller.Run(model->q_start());
+      for (const plan::MpcStep& step : result.steps) step_ms.push_back(1e3 * step.planning_time_s);
+      const plan::Validation validation =
+          plan::ValidateInMujoco(model, controller.goal(), model->q_start(), result.u, kSettleTime);
+      successes += validation.success ? 1 : 0;
+      position.push_back(validation.error.position_m);
+      orientation.push_back(validation.error.orientation_deg);
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cerr << "bench mpc " << plan::ToString(kind) << ": goal " << i + 1 << "/"
+                << options.goals << " " << (validation.success ? "success" : "failure") << " ("
+                << validation.error.position_m << " m, " << validation.error.orientation_deg
+                << " deg)  elapsed " << elapsed << " s\n";
+    }
+    const nlohmann::json row = {{"task", base->task().name},
+                                {"model", plan::ToString(kind)},
+                                {"goals", options.goals},
+                                {"seed", options.seed},
+                                {"success_rate", static_cast<double>(successes) / options.goals},
+                                {"median_position_error_m", Quantile(position, 0.5)},
+                                {"p90_position_error_m", Quantile(position, 0.9)},
+                                {"median_orientation_error_deg", Quantile(orientation, 0.5)},
+                                {"p90_orientation_error_deg", Quantile(orientation, 0.9)},
+                                {"median_step_ms", Quantile(step_ms, 0.5)}};
+    if (options.json) {
+      std::cout << row.dump() << std::endl;
+    } else {
+      std::cout << std::left << std::setw(16) << row["model"].get<std::string>() << " success "
+                << row["success_rate"].get<double>() << "  position median/p90 "
+                << row["median_position_error_m"].get<double>() << " / "
+                << row["p90_position_error_m"].get<double>() << " m  orientation median/p90 "
+                << row["median_orientation_error_deg"].get<double>() << " / "
+                << row["p90_orientation_error_deg"].get<double>() << " deg  step "
+                << row["median_step_ms"].get<double>() << " ms" << std::endl;
+    }
+  }
+  return kExitSuccess;
+}
+
+}  // namespace contactplan::cli

@@ -1,0 +1,137 @@
+#include "contactplan/plan/local/mpc.h"
+
+#include <chrono>
+#include <sstream>
+#include <utility>
+
+#include "contactplan/io/error.h"
+
+namespace contactplan::plan {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+const char* ToString(PlantKind kind) { return kind == PlantKind::kCqdc ? "cqdc" : "mujoco"; }
+
+PlantKind ParsePlantKind(const std::string& name, const std::string& field) {
+  if (name == "cqdc") return PlantKind::kCqdc;
+  if (name == "mujoco") return PlantKind::kMujoco;
+  throw io::InputError("", field, "cqdc or mujoco (got '" + name + "')");
+}
+
+const char* ToString(MpcStatus status) {
+  switch (status) {
+    case MpcStatus::kGoalReached:
+      return "goal_reached";
+    case MpcStatus::kMaxSteps:
+      return "max_steps";
+    case MpcStatus::kTimeLimit:
+      return "time_limit";
+    case MpcStatus::kPlantFailed:
+      return "plant_failed";
+    case MpcStatus::kPlannerFailed:
+      return "planner_failed";
+  }
+  return "unknown";
+}
+
+std::string MpcResult::summary() const {
+  std::ostringstream out;
+  out << "mpc " << ToString(status) << " after " << u.size() << " steps: position error "
+      << final_error.position_m << " m, orientation error " << final_error.orientation_deg
+      << " deg, " << time_s << " s";
+  return out.str();
+}
+
+MpcController::MpcController(std::shared_ptr<const model::Model> model, const MpcOptions& options)
+    : model_(std::move(model)),
+      options_(options),
+      optimizer_(model_, options.trajopt),
+      plant_simulator_(model_, sim::CqdcOptions::FromTask(model_->task())) {
+  if (options_.max_steps < 1) throw io::InputError("", "planner.steps", "an integer >= 1");
+  if (!(options_.time_limit_s > 0)) {
+    throw io::InputError("", "planner.mpc_time_limit_s", "a time > 0");
+  }
+  if (options_.plant == PlantKind::kMujoco) {
+    mujoco_ = std::make_unique<sim::MujocoPlant>(model_, options_.plant_options);
+  }
+}
+
+MpcResult MpcController::Run(const Eigen::VectorXd& q0_in, const MpcProgress& progress) {
+  const Clock::time_point start = Clock::now();
+  Eigen::VectorXd q = q0_in.size() == 0 ? model_->q_start() : q0_in;
+  model_->CheckConfiguration(q, "q0");
+  model_->NormalizeQuaternions(q);
+  const Eigen::VectorXd q0 = q;
+  MpcResult result;
+  result.q.push_back(q);
+  Eigen::VectorXd u_prev = q.tail(model_->nq_r());
+  std::vector<Eigen::VectorXd> guess;
+  result.status = MpcStatus::kMaxSteps;
+  for (int k = 0; k < options_.max_steps; ++k) {
+    if (options_.stop_at_goal && optimizer_.goal().Reached(q)) {
+      result.status = MpcStatus::kGoalReached;
+      break;
+    }
+    if (SecondsSince(start) >= options_.time_limit_s) {
+      result.status = MpcStatus::kTimeLimit;
+      break;
+    }
+    const TrajoptResult plan = optimizer_.Solve(q, u_prev, guess);
+    MpcStep step;
+    step.q = q;
+    step.error = optimizer_.goal().Error(q);
+    step.trajopt_status = plan.status;
+    step.trajopt_iterations = static_cast<int>(plan.iterations.size());
+    step.cost = plan.cost;
+    step.planning_time_s = plan.time_s;
+    step.iterations = plan.iterations;
+    if (plan.status == TrajoptStatus::kRolloutFailed || plan.u.empty()) {
+      result.steps.push_back(std::move(step));
+      result.status = MpcStatus::kPlannerFailed;
+      break;
+    }
+    step.u = plan.u.front();
+    step.q_predicted = plan.q[1];
+
+    // Execute u_k on the plant and observe q_{k+1}.
+    result.u.push_back(step.u);
+    if (options_.plant == PlantKind::kCqdc) {
+      const sim::StepResult& executed = plant_simulator_.Step(q, step.u);
+      if (executed.status != sim::StepStatus::kSolved) {
+        result.steps.push_back(std::move(step));
+        result.status = MpcStatus::kPlantFailed;
+        break;
+      }
+      q = executed.q_next;
+    } else {
+      const sim::PlantResult executed = mujoco_->Execute(q0, result.u);
+      if (executed.status != sim::PlantStatus::kOk) {
+        result.steps.push_back(std::move(step));
+        result.status = MpcStatus::kPlantFailed;
+        break;
+      }
+      q = executed.q.back();
+    }
+    result.q.push_back(q);
+    u_prev = step.u;
+    guess.assign(plan.u.begin() + 1, plan.u.end());
+    result.steps.push_back(std::move(step));
+    if (progress) progress(k, result.steps.back(), SecondsSince(start));
+  }
+  if (result.status == MpcStatus::kMaxSteps && options_.stop_at_goal &&
+      optimizer_.goal().Reached(q)) {
+    result.status = MpcStatus::kGoalReached;
+  }
+  result.final_error = optimizer_.goal().Error(q);
+  result.time_s = SecondsSince(start);
+  return result;
+}
+
+}  // namespace contactplan::plan

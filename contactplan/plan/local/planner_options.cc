@@ -1,0 +1,97 @@
+#include "contactplan/plan/local/planner_options.h"
+
+#include <set>
+#include <string>
+#include <type_traits>
+
+#include "contactplan/io/error.h"
+
+namespace contactplan::plan {
+namespace {
+
+class Reader {
+ public:
+  explicit Reader(const model::TaskSpec& task) : task_(task), node_(task.planner) {}
+
+  void Fail(const YAML::Node& node, const std::string& key, const std::string& expected) const {
+    throw io::InputError(task_.file, "planner." + key, expected, node.Mark().line + 1);
+  }
+
+  template <typename T>
+  void Read(const std::string& key, T* value) {
+    seen_.insert(key);
+    const YAML::Node node = node_[key];
+    if (!node) return;
+    try {
+      *value = node.as<T>();
+    } catch (const YAML::Exception&) {
+      Fail(node, key,
+           std::is_same<T, std::string>::value ? "a string"
+           : std::is_integral<T>::value        ? "an integer"
+                                               : "a number");
+    }
+  }
+
+  void CheckKnown() const {
+    for (const auto& entry : node_) {
+      const std::string key = entry.first.as<std::string>();
+      if (seen_.count(key) == 0) Fail(entry.first, key, "a known planner option");
+    }
+  }
+
+ private:
+  const model::TaskSpec& task_;
+  YAML::Node node_;
+  std::set<std::string> seen_;
+};
+
+}  // namespace
+
+PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
+  Reader reader(task);
+  TrajoptOptions t;
+  std::string model_name = ToString(t.model);
+  reader.Read("model", &model_name);
+  reader.Read("horizon", &t.horizon);
+  reader.Read("iterations", &t.max_iterations);
+  int iterations_per_step = 3;
+  reader.Read("iterations_per_step", &iterations_per_step);
+  reader.Read("time_limit_s", &t.time_limit_s);
+  reader.Read("trust_radius", &t.trust_radius);
+  reader.Read("min_trust_radius", &t.min_trust_radius);
+  reader.Read("max_trust_radius", &t.max_trust_radius);
+  reader.Read("cost_tolerance", &t.cost_tolerance);
+  reader.Read("running_weight", &t.running_weight);
+  reader.Read("input_weight", &t.input_weight);
+  reader.Read("proximal_weight", &t.proximal_weight);
+  reader.Read("max_command_offset", &t.max_command_offset);
+  reader.Read("kappa_start", &t.kappa_start);
+  reader.Read("kappa_end", &t.kappa_end);
+  reader.Read("kappa_iterations", &t.kappa_iterations);
+  MpcOptions m;
+  reader.Read("steps", &m.max_steps);
+  reader.Read("mpc_time_limit_s", &m.time_limit_s);
+  std::string plant_name = ToString(m.plant);
+  reader.Read("plant", &plant_name);
+  reader.CheckKnown();
+  try {
+    t.model = ParseLocalModelKind(model_name, "planner.model");
+    m.plant = ParsePlantKind(plant_name, "planner.plant");
+  } catch (const io::InputError& e) {
+    throw io::InputError(task.file, e.field(), e.expected());
+  }
+  if (iterations_per_step < 1) {
+    throw io::InputError(task.file, "planner.iterations_per_step", "an integer >= 1");
+  }
+  t.randomized.samples = task.sim.randomized_samples;
+  t.randomized.sigma = task.sim.randomized_sigma;
+  t.randomized.seed = static_cast<uint64_t>(task.seed);
+  PlannerOptions options;
+  options.trajopt = t;
+  options.mpc = m;
+  options.mpc.trajopt = t;
+  options.mpc.trajopt.max_iterations = iterations_per_step;
+  return options;
+}
+
+}  // namespace contactplan::plan

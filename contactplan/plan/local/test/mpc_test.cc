@@ -1,0 +1,70 @@
+// MPC on the CQDC plant reaches easy goals on the planar scenes; an unreachable goal ends with a
+// status and the achieved error, within the step cap.
+#include "contactplan/plan/local/mpc.h"
+
+#include <gtest/gtest.h>
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "contactplan/plan/local/test/plan_test_util.h"
+
+namespace contactplan::plan {
+namespace {
+
+struct EasyGoal {
+  std::string task;
+  std::vector<std::string> overrides;
+  int horizon;
+  int steps;
+};
+
+void PrintTo(const EasyGoal& goal, std::ostream* out) { *out << goal.task; }
+
+class MpcOnCqdc : public ::testing::TestWithParam<EasyGoal> {};
+
+TEST_P(MpcOnCqdc, ReachesAnEasyGoal) {
+  const EasyGoal& param = GetParam();
+  const auto model = LoadTask(param.task, param.overrides);
+  MpcOptions options;
+  options.plant = PlantKind::kCqdc;
+  options.max_steps = param.steps;
+  options.trajopt.horizon = param.horizon;
+  options.trajopt.max_iterations = 3;
+  MpcController controller(model, options);
+  const ObjectGoal& goal = controller.goal();
+  const PoseError start = goal.Error(model->q_start());
+  const MpcResult result = controller.Run(model->q_start());
+  EXPECT_EQ(result.status, MpcStatus::kGoalReached)
+      << result.summary() << " (start error " << start.position_m << " m, " << start.orientation_deg
+      << " deg)";
+  EXPECT_LE(result.final_error.position_m, goal.position_tolerance_m());
+  EXPECT_LE(result.final_error.orientation_deg, goal.orientation_tolerance_deg());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Scenes, MpcOnCqdc,
+    ::testing::Values(EasyGoal{"planar_pusher_box", {"goal.position=[0.05, 0]"}, 6, 20},
+                      EasyGoal{"planar_hand_ball", {"goal.yaw=0.2"}, 6, 20}),
+    [](const auto& info) { return info.param.task; });
+
+TEST(Mpc, UnreachableGoalEndsWithStatusAndError) {
+  // The pusher's joints end at x = 0.6 and the box's −x face is 0.065 m from its centre (pusher
+  // radius included): the box centre can never pass x ≈ 0.665, 0.335 m short of the goal.
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[1.0, 0]"});
+  MpcOptions options;
+  options.plant = PlantKind::kCqdc;
+  options.max_steps = 8;
+  options.trajopt.horizon = 4;
+  options.trajopt.max_iterations = 2;
+  MpcController controller(model, options);
+  const MpcResult result = controller.Run(model->q_start());
+  EXPECT_EQ(result.status, MpcStatus::kMaxSteps) << result.summary();
+  EXPECT_EQ(result.u.size(), 8u);
+  EXPECT_GT(result.final_error.position_m, 0.3);
+  EXPECT_LT(result.time_s, 30.0);
+}
+
+}  // namespace
+}  // namespace contactplan::plan

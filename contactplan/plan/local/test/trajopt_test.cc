@@ -1,0 +1,106 @@
+// Trust-region trajectory optimization: every accepted iteration decreases the true cost (checked
+// against an independent rollout), the reported cost is that of the returned inputs, and the caps
+// end every run with a status.
+#include "contactplan/plan/local/trajopt.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "contactplan/plan/local/test/plan_test_util.h"
+#include "contactplan/sim/rollout.h"
+
+namespace contactplan::plan {
+namespace {
+
+class TrajoptModels : public ::testing::TestWithParam<LocalModelKind> {};
+
+TEST_P(TrajoptModels, AcceptedIterationsDecreaseTheTrueCost) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
+  TrajoptOptions options;
+  options.horizon = 8;
+  options.max_iterations = 10;
+  options.model = GetParam();
+  options.randomized.samples = 20;
+  options.randomized.threads = 1;
+  TrajectoryOptimizer optimizer(model, options);
+  const Eigen::VectorXd u_prev = model->u_start();
+  // Guess: press 1 cm into the box, so that even the exact model sees the contact.
+  Eigen::VectorXd u_press = u_prev;
+  u_press[0] += 0.01;
+  const TrajoptResult result = optimizer.Solve(model->q_start(), u_prev, {u_press});
+  ASSERT_NE(result.status, TrajoptStatus::kRolloutFailed);
+  ASSERT_FALSE(result.iterations.empty());
+  double cost = result.initial_cost;
+  int accepted = 0;
+  for (size_t i = 0; i < result.iterations.size(); ++i) {
+    const TrajoptIteration& it = result.iterations[i];
+    EXPECT_DOUBLE_EQ(it.cost, cost) << "iteration " << i;
+    if (it.accepted) {
+      EXPECT_LT(it.candidate_cost, cost) << "iteration " << i;
+      cost = it.candidate_cost;
+      ++accepted;
+    }
+  }
+  EXPECT_GT(accepted, 0) << result.summary();
+  EXPECT_LT(result.cost, 0.5 * result.initial_cost) << result.summary();
+  EXPECT_DOUBLE_EQ(result.cost, cost);
+
+  // The reported cost is the true cost of the returned inputs, from a fresh simulator.
+  sim::CqdcSimulator simulator(model, sim::CqdcOptions::FromTask(model->task()));
+  const sim::RolloutResult rollout = sim::Rollout(&simulator, model->q_start(), result.u);
+  ASSERT_EQ(rollout.status, sim::StepStatus::kSolved);
+  const double independent = optimizer.Cost(rollout.q, rollout.u, u_prev);
+  EXPECT_NEAR(independent, result.cost, 1e-9 * std::max(1.0, result.cost));
+  EXPECT_LT((rollout.q.back() - result.q.back()).norm(), 1e-12);
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, TrajoptModels,
+                         ::testing::Values(LocalModelKind::kMotionSet,
+                                           LocalModelKind::kSmoothedTaylor,
+                                           LocalModelKind::kExactTaylor,
+                                           LocalModelKind::kRandomized),
+                         [](const auto& info) { return std::string(ToString(info.param)); });
+
+TEST(Trajopt, KappaAnnealingFollowsTheGeometricSchedule) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
+  TrajoptOptions options;
+  options.horizon = 4;
+  options.max_iterations = 5;
+  options.kappa_start = 100;
+  options.kappa_end = 1600;
+  options.cost_tolerance = 0;
+  options.relative_decrease_tolerance = 0;
+  TrajectoryOptimizer optimizer(model, options);
+  const TrajoptResult result = optimizer.Solve(model->q_start(), model->u_start(), {});
+  ASSERT_GE(result.iterations.size(), 2u) << result.summary();
+  for (size_t i = 0; i < result.iterations.size(); ++i) {
+    EXPECT_NEAR(result.iterations[i].kappa, 100.0 * std::pow(2.0, static_cast<double>(i)), 1e-9);
+  }
+}
+
+TEST(Trajopt, IterationAndTimeCapsEndWithAStatus) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0.3]"});
+  TrajoptOptions options;
+  options.horizon = 4;
+  options.max_iterations = 3;
+  options.cost_tolerance = 0;
+  options.relative_decrease_tolerance = 0;
+  TrajectoryOptimizer optimizer(model, options);
+  TrajoptResult result = optimizer.Solve(model->q_start(), model->u_start(), {});
+  EXPECT_LE(result.iterations.size(), 3u);
+  EXPECT_NE(result.status, TrajoptStatus::kConverged) << result.summary();
+
+  // A limit shorter than the first rollout: no iteration starts.
+  options.max_iterations = 1000;
+  options.time_limit_s = 1e-7;
+  TrajectoryOptimizer timed(model, options);
+  result = timed.Solve(model->q_start(), model->u_start(), {});
+  EXPECT_EQ(result.status, TrajoptStatus::kTimeLimit) << result.summary();
+  EXPECT_TRUE(result.iterations.empty());
+  EXPECT_EQ(result.u.size(), 4u);
+}
+
+}  // namespace
+}  // namespace contactplan::plan

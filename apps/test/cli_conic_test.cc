@@ -1,33 +1,17 @@
 // `contactplan conic`: exit 0 solved, 1 not solved, 2 bad input with file and line; --json fields.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "apps/test/cli_runner.h"
+
 namespace {
 
-struct CliRun {
-  int exit_code;
-  std::string output;  // stdout and stderr together.
-};
-
-CliRun RunCli(const std::string& args) {
-  const std::string command = std::string(CONTACTPLAN_CLI) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) return {-1, "popen failed"};
-  std::string output;
-  std::array<char, 4096> buffer;
-  size_t n;
-  while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+using contactplan::cli::test::CliRun;
+using contactplan::cli::test::RunCli;
 
 // min x s.t. [[x, 1], [1, x]] ⪰ 0: the optimum is x = 1 (the matrix's eigenvalues are x ± 1).
 const char* const kTinySdp =
@@ -42,10 +26,7 @@ const char* const kTinySdp =
 class CliConicTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("contactplan_cli_conic_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    std::filesystem::create_directories(dir_);
+    dir_ = contactplan::cli::test::MakeTestDirectory("contactplan_cli_conic_test");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 

@@ -1,8 +1,6 @@
 // `contactplan plan`: exit 0 when MuJoCo validates the plan, 1 with the achieved error when it does
 // not, and a versioned result.json either way.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -10,20 +8,19 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "apps/test/cli_runner.h"
+
 namespace {
 
-int RunCli(const std::string& args) {
-  const std::string command = std::string(CONTACTPLAN_CLI) + " " + args + " >/dev/null 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+// Exit code of `contactplan ARGS` (its output is not needed here).
+int RunCliExitCode(const std::string& args) {
+  return contactplan::cli::test::RunCli(args).exit_code;
 }
 
 class CliPlanTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = std::filesystem::temp_directory_path() /
-           ("contactplan_cli_plan_test_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = contactplan::cli::test::MakeTestDirectory("contactplan_cli_plan_test");
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
   nlohmann::json Result() const {
@@ -37,8 +34,9 @@ class CliPlanTest : public ::testing::Test {
 };
 
 TEST_F(CliPlanTest, ReachedGoalExitsZero) {
-  EXPECT_EQ(RunCli("plan " + Task("planar_pusher_box") + " --planner mpc --out " + dir_.string()),
-            0);
+  EXPECT_EQ(
+      RunCliExitCode("plan " + Task("planar_pusher_box") + " --planner mpc --out " + dir_.string()),
+      0);
   const nlohmann::json result = Result();
   EXPECT_EQ(result["format"], "contactplan.result");
   EXPECT_EQ(result["version"], 1);
@@ -49,10 +47,11 @@ TEST_F(CliPlanTest, ReachedGoalExitsZero) {
 
 TEST_F(CliPlanTest, UnreachableGoalExitsOneWithTheAchievedError) {
   // Beyond the pusher's joint range (x ≤ 0.6): the box centre cannot pass x ≈ 0.665.
-  EXPECT_EQ(RunCli("plan " + Task("planar_pusher_box") +
-                   " --planner mpc --set goal.position=[1.0,0] --set planner.steps=5 --out " +
-                   dir_.string()),
-            1);
+  EXPECT_EQ(
+      RunCliExitCode("plan " + Task("planar_pusher_box") +
+                     " --planner mpc --set goal.position=[1.0,0] --set planner.steps=5 --out " +
+                     dir_.string()),
+      1);
   const nlohmann::json result = Result();
   EXPECT_FALSE(result["validation"]["success"].get<bool>());
   EXPECT_GT(result["validation"]["position_error_m"].get<double>(), 0.3);
@@ -61,8 +60,8 @@ TEST_F(CliPlanTest, UnreachableGoalExitsOneWithTheAchievedError) {
 }
 
 TEST_F(CliPlanTest, UnknownPlannerOptionIsBadInput) {
-  EXPECT_EQ(RunCli("plan " + Task("planar_pusher_box") + " --set planner.horizn=3"), 2);
-  EXPECT_EQ(RunCli("plan " + Task("planar_pusher_box") + " --planner rrt"), 2);
+  EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.horizn=3"), 2);
+  EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --planner rrt"), 2);
 }
 
 }  // namespace

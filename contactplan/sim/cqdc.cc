@@ -64,6 +64,7 @@ CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
 
 void CqdcSimulator::FillContactRows(const contact::ContactSet& contacts,
                                     const std::vector<int>& indices,
+                                    const contact::ContactSet* reference,
                                     Eigen::Ref<Eigen::MatrixXd> Jc) const {
   const int rows = problem_.rows_per_contact();
   const int offset = frozen_objects_ ? model_->nv_o() : 0;
@@ -73,10 +74,15 @@ void CqdcSimulator::FillContactRows(const contact::ContactSet& contacts,
       continue;
     }
     const contact::Contact& c = contacts[indices[k]];
+    Eigen::Vector3d t1 = c.t1_W;
+    if (reference != nullptr) {
+      const Eigen::Vector3d& t1_reference = (*reference)[used_contacts_[k]].t1_W;
+      t1 = (t1_reference - t1_reference.dot(c.n_W) * c.n_W).normalized();
+    }
     const auto J = c.J_c.middleCols(offset, num_decision_);
     Jc.row(rows * k).noalias() = c.n_W.transpose() * J;
-    Jc.row(rows * k + 1).noalias() = c.t1_W.transpose() * J;
-    if (rows == 3) Jc.row(rows * k + 2).noalias() = c.t2_W.transpose() * J;
+    Jc.row(rows * k + 1).noalias() = t1.transpose() * J;
+    if (rows == 3) Jc.row(rows * k + 2).noalias() = c.n_W.cross(t1).transpose() * J;
   }
 }
 
@@ -124,7 +130,7 @@ void CqdcSimulator::BuildProblem(const Eigen::Ref<const Eigen::VectorXd>& q) {
     problem_.phi[k] = contacts_[used_contacts_[k]].phi;
     problem_.mu[k] = contacts_[used_contacts_[k]].mu;
   }
-  FillContactRows(contacts_, used_contacts_, problem_.Jc);
+  FillContactRows(contacts_, used_contacts_, nullptr, problem_.Jc);
 }
 
 bool CqdcSimulator::Solve() {
@@ -275,22 +281,7 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
         }
         // Rows in the reference tangent frame carried to the perturbed normal (the narrow phase's
         // own basis may switch branches between q and q ± step).
-        Eigen::MatrixXd& J_moved = sign > 0 ? J_plus : J_minus;
-        const int rows = problem_.rows_per_contact();
-        const int offset = frozen_objects_ ? model_->nv_o() : 0;
-        for (size_t k = 0; k < used_contacts_.size(); ++k) {
-          if (matched[k] < 0) {
-            J_moved.middleRows(rows * k, rows).setZero();
-            continue;
-          }
-          const contact::Contact& c = contacts_[used_contacts_[k]];
-          const contact::Contact& p = perturbed_contacts_[matched[k]];
-          const Eigen::Vector3d t1 = (c.t1_W - c.t1_W.dot(p.n_W) * p.n_W).normalized();
-          const auto J = p.J_c.middleCols(offset, num_decision_);
-          J_moved.row(rows * k).noalias() = p.n_W.transpose() * J;
-          J_moved.row(rows * k + 1).noalias() = t1.transpose() * J;
-          if (rows == 3) J_moved.row(rows * k + 2).noalias() = p.n_W.cross(t1).transpose() * J;
-        }
+        FillContactRows(perturbed_contacts_, matched, &contacts_, sign > 0 ? J_plus : J_minus);
       }
       tangent_.dJc[static_cast<size_t>(nr + j)] = (J_plus - J_minus) / (2 * step);
     }

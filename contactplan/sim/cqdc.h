@@ -98,10 +98,11 @@ class CqdcSimulator {
   // Solves problem_; fills result_.v, lambda, status. Returns whether derivatives are available.
   bool Solve();
   void ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q);
-  // The contact-frame Jacobian rows of contacts[indices[k]] (zero rows where indices[k] < 0),
-  // n_c (1 + d) × decision variables.
+  // The contact-frame Jacobian rows [nᵀ; t1ᵀ; t2ᵀ] J_c of contacts[indices[k]] (zero rows where
+  // indices[k] < 0), n_c (1 + d) × decision variables. With `reference`, t1 is the reference
+  // contact's (reference[used_contacts_[k]]) projected onto the plane normal to n, t2 = n × t1.
   void FillContactRows(const contact::ContactSet& contacts, const std::vector<int>& indices,
-                       Eigen::Ref<Eigen::MatrixXd> Jc) const;
+                       const contact::ContactSet* reference, Eigen::Ref<Eigen::MatrixXd> Jc) const;
   // Derivatives of v* and λ along the tangent (dispatch on mode).
   bool Differentiate(const StepProblemTangent& tangent, StepDerivatives* derivatives);
 

@@ -5,11 +5,11 @@
 //   minimize    ½ xᵀ P x + cᵀ x
 //   subject to  A x + s = b,   s ∈ K = {0}^z × R₊^l × Q^{q_1} × … × Q_r^{r_1} × … × S₊^{p_1} × …
 //
-// with x ∈ Rⁿ, A ∈ R^{m×n} sparse, P ⪰ 0 sparse (upper triangle stored). The rows of A and s are ordered
-// cone by cone in the order of `ConeSpec`: zero cone, nonnegative orthant, second-order cones
-// Q^k = {(t, u) : t ≥ ‖u‖}, rotated cones Q_r^k = {(t1, t2, u) : 2 t1 t2 ≥ ‖u‖², t1, t2 ≥ 0}, then PSD
-// cones of side p stored as svec: the lower triangle column by column with off-diagonal entries scaled
-// by √2, so that ⟨X, Y⟩ = svec(X)ᵀ svec(Y). The dual is
+// with x ∈ Rⁿ, A ∈ R^{m×n} sparse, P ⪰ 0 sparse (upper triangle stored). The rows of A and s are
+// ordered cone by cone in the order of `ConeSpec`: zero cone, nonnegative orthant, second-order
+// cones Q^k = {(t, u) : t ≥ ‖u‖}, rotated cones Q_r^k = {(t1, t2, u) : 2 t1 t2 ≥ ‖u‖², t1, t2 ≥ 0},
+// then PSD cones of side p stored as svec: the lower triangle column by column with off-diagonal
+// entries scaled by √2, so that ⟨X, Y⟩ = svec(X)ᵀ svec(Y). The dual is
 //
 //   maximize  −½ xᵀ P x − bᵀ y   subject to  P x + Aᵀ y + c = 0,   y ∈ K* = K.
 #pragma once

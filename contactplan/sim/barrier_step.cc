@@ -33,7 +33,9 @@ struct NewtonBuffers {
     H.resize(n, n);
     HA.resize(m, n);
     hess_u.resize(r, m);
-    llt = Eigen::LLT<Eigen::MatrixXd>(n);
+    // Sizes the factor's storage by factoring I (assigning a fresh LLT would copy its
+    // uninitialized status, which UBSan rejects).
+    llt.compute(Eigen::MatrixXd::Identity(n, n));
   }
 };
 
@@ -215,7 +217,10 @@ double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
   b->g = terms.kappa * (b->Qx - terms.tau);
   b->g.noalias() += terms.A.transpose() * b->grad_u;
   b->H.template triangularView<Eigen::Lower>() = terms.kappa * terms.Q;
-  b->H.template triangularView<Eigen::Lower>() += terms.A.transpose() * b->HA;
+  // Eigen's triangular product reads a coefficient of its (empty) operands when there are no
+  // contacts.
+  if (terms.A.rows() > 0)
+    b->H.template triangularView<Eigen::Lower>() += terms.A.transpose() * b->HA;
   return value;
 }
 

@@ -89,6 +89,9 @@ constexpr double kPhase1Factor = 10.0;           // t_{k+1} = 10 t_k.
 // A start must be this far inside every cone (u_n − μ‖u_t‖ in m/s): a point on the boundary up to
 // rounding (a resting contact with φ ≈ 1e-17) gives a Hessian no Cholesky factor can resolve.
 constexpr double kMinStartMargin = 1e-6;
+// Phase 1 starts with every margin shifted to at least this (m/s): close to the cone boundary, so
+// that the resting contacts which send a step to phase 1 need few iterations to cross s < 0.
+constexpr double kPhase1StartGap = 1e-3;
 
 // F(x) = κ (½ xᵀ Q x − τᵀ x) + Σ_i ψ_i(u_i),  u = A x + e,  u_i = rows r i … r i + r − 1.
 struct BarrierTerms {
@@ -331,7 +334,7 @@ bool FindStrictlyFeasibleStart(const StepProblem& problem, const BarrierOptions&
     min_margin = std::min(min_margin, ContactBarrier<D>::Margin(options.cone, problem.mu(i),
                                                                 w->e.template segment<R>(R * i)));
   }
-  const double s0 = 1.0 - min_margin;
+  const double s0 = kPhase1StartGap - min_margin;
   NewtonBuffers& b = w->phase1;
   b.x.setZero();
   b.x(n) = s0;

@@ -136,7 +136,7 @@ TEST(ContactJacobianTest, NormalRowPredictsSignedDistanceChange) {
 
 TEST(ContactJacobianTest, EveryRepositoryTaskMatchesFiniteDifferences) {
   const std::vector<std::string> tasks = test::RepositoryTaskFiles();
-  if (tasks.empty()) GTEST_SKIP() << "no tasks/*.yaml under CONTACTPLAN_SOURCE_DIR";
+  ASSERT_FALSE(tasks.empty()) << "no tasks/*.yaml under CONTACTPLAN_SOURCE_DIR";
   for (const std::string& file : tasks) {
     SCOPED_TRACE(file);
     const auto model = model::Model::Load(model::ParseTaskFile(file));

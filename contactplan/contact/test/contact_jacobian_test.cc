@@ -48,19 +48,6 @@ contact: {detection_distance: 0.05, robot_environment: true}
 start: {q_r: [0.3, 1.0, 0.5, -0.02]}
 )";
 
-// A planar object (slide x, slide y, hinge z) on a table and a pusher on two slides.
-const char* kPlanarScene = R"(
-<mujoco><worldbody>
-  <geom name="table" type="plane" size="2 2 0.1"/>
-  <body name="box" pos="0 0 0.05">
-    <joint name="bx" type="slide" axis="1 0 0"/><joint name="by" type="slide" axis="0 1 0"/>
-    <joint name="bt" type="hinge" axis="0 0 1"/>
-    <geom name="box" type="box" size="0.1 0.06 0.05"/></body>
-  <body name="pusher" pos="0 0 0.05">
-    <joint name="px" type="slide" axis="1 0 0"/><joint name="py" type="slide" axis="0 1 0"/>
-    <geom name="pusher" type="cylinder" size="0.015 0.04"/></body>
-</worldbody></mujoco>)";
-
 const char* kPlanarTask = R"(
 robot: {joints: [px, py], stiffness: 100}
 objects: [box]
@@ -86,7 +73,7 @@ TEST(ContactJacobianTest, ArmAndFreeObjectsMatchFiniteDifferences) {
 }
 
 TEST(ContactJacobianTest, PlanarPusherMatchesFiniteDifferences) {
-  CheckScene(test::LoadScene(kPlanarScene, kPlanarTask), "planar scene", 2);
+  CheckScene(test::LoadScene(test::PlanarPusherMjcf(), kPlanarTask), "planar scene", 2);
 }
 
 TEST(ContactJacobianTest, AllegroClassHandMatchesFiniteDifferences) {

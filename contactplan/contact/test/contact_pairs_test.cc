@@ -183,17 +183,7 @@ TEST(ContactPairsTest, UnknownNamesAreInputErrorsNamingTheField) {
 }
 
 TEST(ContactPairsTest, PlanarTaskGivesInPlaneTangentsAndFlagsTableNormals) {
-  const char* mjcf = R"(
-<mujoco><worldbody>
-  <geom name="table" type="plane" size="2 2 0.1"/>
-  <body name="box" pos="0 0 0.05">
-    <joint name="bx" type="slide" axis="1 0 0"/><joint name="by" type="slide" axis="0 1 0"/>
-    <joint name="bt" type="hinge" axis="0 0 1"/>
-    <geom name="box" type="box" size="0.1 0.06 0.05"/></body>
-  <body name="pusher" pos="0 0 0.05">
-    <joint name="px" type="slide" axis="1 0 0"/><joint name="py" type="slide" axis="0 1 0"/>
-    <geom name="pusher" type="cylinder" size="0.015 0.04"/></body>
-</worldbody></mujoco>)";
+  const std::string mjcf = test::PlanarPusherMjcf();
   const Computed c = ComputeAtStart(mjcf,
                                     "robot: {joints: [px, py], stiffness: 100}\nobjects: [box]\n"
                                     "contact: {detection_distance: 0.03}\nstart: {q_r: [-0.12, "

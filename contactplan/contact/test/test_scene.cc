@@ -77,6 +77,20 @@ void AppendFinger(std::ostringstream& xml, const std::string& name, const std::s
 
 }  // namespace
 
+std::string PlanarPusherMjcf() {
+  return R"(
+<mujoco><worldbody>
+  <geom name="table" type="plane" size="2 2 0.1"/>
+  <body name="box" pos="0 0 0.05">
+    <joint name="bx" type="slide" axis="1 0 0"/><joint name="by" type="slide" axis="0 1 0"/>
+    <joint name="bt" type="hinge" axis="0 0 1"/>
+    <geom name="box" type="box" size="0.1 0.06 0.05"/></body>
+  <body name="pusher" pos="0 0 0.05">
+    <joint name="px" type="slide" axis="1 0 0"/><joint name="py" type="slide" axis="0 1 0"/>
+    <geom name="pusher" type="cylinder" size="0.015 0.04"/></body>
+</worldbody></mujoco>)";
+}
+
 std::string AllegroClassHandMjcf() {
   std::ostringstream xml;
   xml << "<mujoco model='allegro_class'>\n<compiler angle='radian' "

@@ -32,6 +32,10 @@ std::vector<std::string> RepositoryTaskFiles();
 std::string AllegroClassHandMjcf();
 std::string AllegroClassHandTask();
 
+// A planar box (slide x, slide y, hinge z; geom and body `box`) on a `table` plane and a cylinder
+// `pusher` on two slides (`px`, `py`).
+std::string PlanarPusherMjcf();
+
 // q ⊕ v with v ~ N(0, σ²) per coordinate (deterministic for `seed`).
 Eigen::VectorXd PerturbedConfiguration(const model::Model& model, const Eigen::VectorXd& q,
                                        double sigma, unsigned seed);

@@ -10,6 +10,7 @@
 namespace contactplan::opt {
 namespace {
 
+using testing::InfeasibleLp;
 using testing::Sparse;
 using testing::SparseUpper;
 
@@ -164,13 +165,7 @@ TEST_P(ConicDerivativeBothPaths, LpVertexMovesWithTheActiveRightHandSide) {
 }
 
 TEST(ConicDerivative, RequiresASolvedProblem) {
-  ConicProblem pr;
-  pr.c = Eigen::VectorXd::Ones(1);
-  Eigen::MatrixXd A(2, 1);
-  A << -1, 1;
-  pr.A = Sparse(A);
-  pr.b = Eigen::Vector2d(-1.0, 0.0);
-  pr.cones.nonnegative = 2;
+  const ConicProblem pr = InfeasibleLp();
   ConicSolver solver;
   solver.Setup(pr, {});
   ASSERT_EQ(solver.Solve().status, SolveStatus::kPrimalInfeasible);

@@ -15,6 +15,7 @@ namespace {
 using testing::ExpectDualInfeasibleCertificate;
 using testing::ExpectOptimal;
 using testing::ExpectPrimalInfeasibleCertificate;
+using testing::InfeasibleLp;
 using testing::Sparse;
 using testing::SparseUpper;
 
@@ -105,15 +106,8 @@ TEST_P(ConicSolverBothPaths, RotatedConeGivesHalfSquaredNorm) {
   EXPECT_NEAR(r.x[0], 2.5, 1e-7);
 }
 
-// x ≥ 1 and x ≤ 0.
 TEST_P(ConicSolverBothPaths, InfeasibleLpGivesCertificate) {
-  ConicProblem pr;
-  pr.c = Eigen::VectorXd::Ones(1);
-  Eigen::MatrixXd A(2, 1);
-  A << -1, 1;
-  pr.A = Sparse(A);
-  pr.b = Eigen::Vector2d(-1.0, 0.0);
-  pr.cones.nonnegative = 2;
+  const ConicProblem pr = InfeasibleLp();
   const SolveResult r = Solve(pr, WithKkt(GetParam()));
   ExpectPrimalInfeasibleCertificate(pr, r, 1e-8);
 }

@@ -107,6 +107,18 @@ inline void ExpectDualInfeasibleCertificate(const ConicProblem& pr, const SolveR
   EXPECT_GE(ConeMinEigenvalue(pr.cones, r.s), -tol * r.s.lpNorm<Eigen::Infinity>());
 }
 
+// min x s.t. x ≥ 1 and x ≤ 0: primal infeasible.
+inline ConicProblem InfeasibleLp() {
+  ConicProblem pr;
+  pr.c = Eigen::VectorXd::Ones(1);
+  Eigen::MatrixXd A(2, 1);
+  A << -1, 1;
+  pr.A = Sparse(A);
+  pr.b = Eigen::Vector2d(-1.0, 0.0);
+  pr.cones.nonnegative = 2;
+  return pr;
+}
+
 // A CQDC-shaped step: min ½vᵀQv − τᵀv s.t. J v + e ∈ Q³ × … (A = −J, b = e), Q ≻ 0, e = (φ, 0, 0)
 // with φ > 0, so v = 0 is strictly feasible and the problem has a unique solution.
 inline ConicProblem RandomCqdcProblem(int n, int cones, unsigned seed) {

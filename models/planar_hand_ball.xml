@@ -5,7 +5,10 @@
      ball_y has ref 0.25, so qpos0 is the resting pose). Two fingers of two capsule links each (0.25 m and 0.2 m,
      r 0.03 m) on hinge-z joints stand left and right of the ball; at q = 0 each finger points
      straight up (+y) from its base; positive angles turn counter-clockwise.
-     Position-controller stiffness Kp [50, 25] per finger.
+     Position-controller stiffness Kp [50, 25] per finger. Friction: fingers 0.8 on the ball, the ground
+     a smooth plate (0.2 on the ball), so that the fingers can spin the ball in place; on a 0.8 ground
+     the fingers, which touch the ball above its equator, can only roll it (MuJoCo takes the larger
+     coefficient of a geom pair: ball and ground carry 0.2, the fingers 0.8).
 
      Collision bits: 1 = objects, 2 = robot, 4 = environment. Objects collide with everything, the robot
      and the environment only with objects (no finger-finger or finger-ground contact in MuJoCo). -->
@@ -15,14 +18,14 @@
 
   <default>
     <default class="object">
-      <geom contype="1" conaffinity="7" condim="3" friction="0.8 0.005 0.0001" rgba="0.85 0.55 0.2 1"/>
+      <geom contype="1" conaffinity="7" condim="3" friction="0.2 0.005 0.0001" rgba="0.85 0.55 0.2 1"/>
     </default>
     <default class="robot">
       <geom contype="2" conaffinity="1" condim="3" friction="0.8 0.005 0.0001" rgba="0.3 0.3 0.35 1"/>
       <joint type="hinge" axis="0 0 1" damping="2" armature="0.01"/>
     </default>
     <default class="environment">
-      <geom contype="4" conaffinity="1" condim="3" friction="0.8 0.005 0.0001" rgba="0.6 0.65 0.7 1"/>
+      <geom contype="4" conaffinity="1" condim="3" friction="0.2 0.005 0.0001" rgba="0.6 0.65 0.7 1"/>
     </default>
   </default>
 

@@ -1,5 +1,5 @@
 # Planar two-finger hand rotates a ball by 0.5 rad (contactplan benchmark task, after the published
-# CQDC planar hand: ball r 0.25 m, 1 kg, mu 0.8, Kp [50, 25] per finger). The plane is world x-y with
+# CQDC planar hand: ball r 0.25 m, 1 kg, fingers mu 0.8, Kp [50, 25] per finger). The plane is world x-y with
 # gravity along -y; the ball rests on the ground y = 0 and both fingertips start 4.5 mm from it.
 name: planar_hand_ball
 model: ../models/planar_hand_ball.xml
@@ -11,7 +11,7 @@ contact:
   detection_distance: 0.03
   robot_environment: false
   friction:
-    - {pair: [ball, ground], mu: 0.8}
+    - {pair: [ball, ground], mu: 0.2}   # a smooth plate: the ball can spin in place
     - {pair: [ball, left_link1], mu: 0.8}
     - {pair: [ball, right_link1], mu: 0.8}
 sim:
@@ -28,5 +28,10 @@ goal:
   object: ball
   yaw: 0.5
   tolerance: {position_m: 0.05, orientation_deg: 3}
-planner: {}
+planner:
+  # The fingers must press hard enough to spin the ball against the plate's friction: commands up
+  # to 0.2 rad from the joints (5–10 N at the fingertips), trust radius 0.2 rad.
+  max_command_offset: 0.2
+  trust_radius: 0.2
+  steps: 80
 seed: 0

@@ -59,48 +59,70 @@ MujocoPlant::~MujocoPlant() {
   if (m_ != nullptr) mj_deleteModel(m_);
 }
 
-PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u) {
+void MujocoPlant::Reset(const Eigen::VectorXd& q0) {
   model_->CheckConfiguration(q0, "q0");
-  for (size_t k = 0; k < u.size(); ++k) model_->CheckCommand(u[k], "u[" + std::to_string(k) + "]");
-  const auto start = std::chrono::steady_clock::now();
-  const int nr = model_->nq_r();
-  PlantResult result;
   mj_resetData(m_, d_);
   Eigen::VectorXd q = q0;
   model_->NormalizeQuaternions(q);
   model_->ToQpos(q, d_->qpos);
   mj_forward(m_, d_);
-  result.q.push_back(q);
+  u_prev_ = q.tail(model_->nq_r());
+  mujoco_steps_ = 0;
+}
 
-  Eigen::VectorXd u_prev = q0.tail(nr);
-  auto step_to = [&](const Eigen::VectorXd& u_next, int substeps, bool ramp) {
-    for (int s = 1; s <= substeps; ++s) {
-      const double alpha = ramp ? static_cast<double>(s) / substeps : 1.0;
-      for (int i = 0; i < nr; ++i)
-        d_->ctrl[actuator_[i]] = (1 - alpha) * u_prev[i] + alpha * u_next[i];
-      // Gravity (and Coriolis) compensation of the robot joints, as the CQDC model assumes.
-      mj_step1(m_, d_);
-      for (const model::RobotJointInfo& joint : model_->robot_joints()) {
-        const int dof = m_->jnt_dofadr[joint.joint_id];
-        d_->qfrc_applied[dof] = d_->qfrc_bias[dof];
-      }
-      mj_step2(m_, d_);
-      ++result.mujoco_steps;
+bool MujocoPlant::StepTo(const Eigen::VectorXd& u_next, int substeps, bool ramp) {
+  const int nr = model_->nq_r();
+  for (int s = 1; s <= substeps; ++s) {
+    const double alpha = ramp ? static_cast<double>(s) / substeps : 1.0;
+    for (int i = 0; i < nr; ++i)
+      d_->ctrl[actuator_[i]] = (1 - alpha) * u_prev_[i] + alpha * u_next[i];
+    // Gravity (and Coriolis) compensation of the robot joints, as the CQDC model assumes.
+    mj_step1(m_, d_);
+    for (const model::RobotJointInfo& joint : model_->robot_joints()) {
+      const int dof = m_->jnt_dofadr[joint.joint_id];
+      d_->qfrc_applied[dof] = d_->qfrc_bias[dof];
     }
-    for (int i = 0; i < m_->nq; ++i) {
-      if (!std::isfinite(d_->qpos[i])) return false;
-    }
-    return true;
-  };
-  const int settle = static_cast<int>(std::lround(options_.settle_time / m_->opt.timestep));
+    mj_step2(m_, d_);
+    ++mujoco_steps_;
+  }
+  u_prev_ = u_next;
+  for (int i = 0; i < m_->nq; ++i) {
+    if (!std::isfinite(d_->qpos[i])) return false;
+  }
+  return true;
+}
+
+PlantStatus MujocoPlant::Advance(const Eigen::VectorXd& u, Eigen::VectorXd* q) {
+  model_->CheckCommand(u, "u");
+  if (!StepTo(u, substeps_, true)) return PlantStatus::kDiverged;
+  q->resize(model_->nq());
+  model_->FromQpos(d_->qpos, *q);
+  return PlantStatus::kOk;
+}
+
+PlantStatus MujocoPlant::Hold(double seconds, Eigen::VectorXd* q) {
+  const int steps = static_cast<int>(std::lround(seconds / m_->opt.timestep));
+  if (!StepTo(u_prev_, steps, false)) return PlantStatus::kDiverged;
+  q->resize(model_->nq());
+  model_->FromQpos(d_->qpos, *q);
+  return PlantStatus::kOk;
+}
+
+PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u) {
+  model_->CheckConfiguration(q0, "q0");
+  for (size_t k = 0; k < u.size(); ++k) model_->CheckCommand(u[k], "u[" + std::to_string(k) + "]");
+  const auto start = std::chrono::steady_clock::now();
+  PlantResult result;
+  Reset(q0);
+  Eigen::VectorXd q(model_->nq());
+  model_->FromQpos(d_->qpos, q);
+  result.q.push_back(q);
   for (size_t k = 0; k < u.size(); ++k) {
-    if (!step_to(u[k], substeps_, true)) {
+    if (Advance(u[k], &q) != PlantStatus::kOk) {
       result.status = PlantStatus::kDiverged;
       break;
     }
-    model_->FromQpos(d_->qpos, q);
     result.q.push_back(q);
-    u_prev = u[k];
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (elapsed > options_.max_wall_time_s) {
@@ -108,14 +130,14 @@ PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Ei
       break;
     }
   }
-  if (result.status == PlantStatus::kOk && settle > 0) {
-    if (step_to(u_prev, settle, false)) {
-      model_->FromQpos(d_->qpos, q);
+  if (result.status == PlantStatus::kOk && options_.settle_time > 0) {
+    if (Hold(options_.settle_time, &q) == PlantStatus::kOk) {
       result.q.push_back(q);
     } else {
       result.status = PlantStatus::kDiverged;
     }
   }
+  result.mujoco_steps = mujoco_steps_;
   result.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;

@@ -46,7 +46,16 @@ class MujocoPlant {
   MujocoPlant& operator=(const MujocoPlant&) = delete;
 
   // Executes `u` (each of length nq_r) from q0 at rest; inputs are checked (exit-2 errors).
+  // Equivalent to Reset(q0), Advance(u_k) for every k, then Hold(settle_time).
   PlantResult Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u);
+
+  // Step-by-step execution (closed loop): Reset puts the plant at rest at q0 with the command
+  // q_r(0); Advance ramps the command from the previous one to u over one step h and writes the
+  // configuration at the step's end to q; Hold keeps the last command for `seconds`. Both return
+  // kDiverged on a non-finite state (the plant then needs a Reset).
+  void Reset(const Eigen::VectorXd& q0);
+  PlantStatus Advance(const Eigen::VectorXd& u, Eigen::VectorXd* q);
+  PlantStatus Hold(double seconds, Eigen::VectorXd* q);
 
   const mjModel* mj() const { return m_; }
   int substeps() const { return substeps_; }
@@ -56,8 +65,14 @@ class MujocoPlant {
   PlantOptions options_;
   mjModel* m_ = nullptr;
   mjData* d_ = nullptr;
+  // Runs `substeps` MuJoCo steps with the command moving linearly from u_prev_ to u_next (ramp) or
+  // held at u_next; false on a non-finite state.
+  bool StepTo(const Eigen::VectorXd& u_next, int substeps, bool ramp);
+
   std::vector<int> actuator_;  // Actuator of each robot joint.
   int substeps_ = 1;
+  Eigen::VectorXd u_prev_;  // The command at the end of the last step.
+  int mujoco_steps_ = 0;    // Since the last Reset.
 };
 
 }  // namespace contactplan::sim

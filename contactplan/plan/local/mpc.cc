@@ -55,6 +55,9 @@ MpcController::MpcController(std::shared_ptr<const model::Model> model, const Mp
       optimizer_(model_, options.trajopt),
       plant_simulator_(model_, sim::CqdcOptions::FromTask(model_->task())) {
   if (options_.max_steps < 1) throw io::InputError("", "planner.steps", "an integer >= 1");
+  if (options_.goal_hold_steps < 1) {
+    throw io::InputError("", "planner.goal_hold_steps", "an integer >= 1");
+  }
   if (!(options_.time_limit_s > 0)) {
     throw io::InputError("", "planner.mpc_time_limit_s", "a time > 0");
   }
@@ -74,8 +77,11 @@ MpcResult MpcController::Run(const Eigen::VectorXd& q0_in, const MpcProgress& pr
   Eigen::VectorXd u_prev = q.tail(model_->nq_r());
   std::vector<Eigen::VectorXd> guess;
   result.status = MpcStatus::kMaxSteps;
+  if (mujoco_) mujoco_->Reset(q0);
+  int held = 0;  // Consecutive observations within tolerance.
   for (int k = 0; k < options_.max_steps; ++k) {
-    if (options_.stop_at_goal && optimizer_.goal().Reached(q)) {
+    held = optimizer_.goal().Reached(q) ? held + 1 : 0;
+    if (options_.stop_at_goal && held >= options_.goal_hold_steps) {
       result.status = MpcStatus::kGoalReached;
       break;
     }
@@ -111,13 +117,11 @@ MpcResult MpcController::Run(const Eigen::VectorXd& q0_in, const MpcProgress& pr
       }
       q = executed.q_next;
     } else {
-      const sim::PlantResult executed = mujoco_->Execute(q0, result.u);
-      if (executed.status != sim::PlantStatus::kOk) {
+      if (mujoco_->Advance(step.u, &q) != sim::PlantStatus::kOk) {
         result.steps.push_back(std::move(step));
         result.status = MpcStatus::kPlantFailed;
         break;
       }
-      q = executed.q.back();
     }
     result.q.push_back(q);
     u_prev = step.u;
@@ -125,8 +129,9 @@ MpcResult MpcController::Run(const Eigen::VectorXd& q0_in, const MpcProgress& pr
     result.steps.push_back(std::move(step));
     if (progress) progress(k, result.steps.back(), SecondsSince(start));
   }
+  held = optimizer_.goal().Reached(q) ? held + 1 : 0;
   if (result.status == MpcStatus::kMaxSteps && options_.stop_at_goal &&
-      optimizer_.goal().Reached(q)) {
+      held >= options_.goal_hold_steps) {
     result.status = MpcStatus::kGoalReached;
   }
   result.final_error = optimizer_.goal().Error(q);

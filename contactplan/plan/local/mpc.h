@@ -8,11 +8,11 @@
 //
 // the plant executes u*_k and the next step replans from what it observes. Plants: the task's CQDC
 // step (the planner's own model, no model mismatch) or MuJoCo's second-order dynamics
-// (sim/mujoco_plant.h), the honest check: MuJoCo's state is observed at the step boundaries t = k h
-// by re-executing the applied prefix u_0 … u_k from q_0 at rest (MuJoCo is deterministic, so this
-// is the closed-loop trajectory; the observation keeps configurations, as the quasi-dynamic model
-// does, not velocities). Stops when the observed object is within the goal's tolerances, after
-// max_steps, or at the time limit.
+// (sim/mujoco_plant.h), the honest check: MuJoCo runs on, step by step, and is observed at the step
+// boundaries t = k h (the observation keeps configurations, as the quasi-dynamic model does, not
+// velocities). Stops when the observed object has been within the goal's tolerances at
+// goal_hold_steps consecutive observations (so that it stays there once the last command is held),
+// after max_steps, or at the time limit.
 #pragma once
 
 #include <Eigen/Core>
@@ -37,13 +37,14 @@ struct MpcOptions {
   TrajoptOptions trajopt;       // Horizon, local model, trust region; iterations per step.
   int max_steps = 40;           // Executed steps before kMaxSteps.
   double time_limit_s = 120.0;  // Wall time of one Run before kTimeLimit.
-  bool stop_at_goal = true;     // Stop as soon as the observed object is within tolerance.
+  bool stop_at_goal = true;     // Stop once the observed object is held within tolerance...
+  int goal_hold_steps = 3;      // ...at this many consecutive observations.
   PlantKind plant = PlantKind::kMujoco;
   sim::PlantOptions plant_options;  // MuJoCo plant (timestep, its own wall-time cap).
 };
 
 enum class MpcStatus {
-  kGoalReached,    // The observed object is within the goal's tolerances.
+  kGoalReached,    // The observed object was held within the goal's tolerances.
   kMaxSteps,       // max_steps executed without reaching the goal.
   kTimeLimit,      // time_limit_s reached.
   kPlantFailed,    // The plant's step did not solve or MuJoCo diverged.

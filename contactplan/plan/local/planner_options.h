@@ -20,6 +20,7 @@
 //     kappa_iterations: 0        # 0: iterations
 //     steps: 40                  # MPC steps
 //     mpc_time_limit_s: 120
+//     goal_hold_steps: 3         # MPC stops once the goal is held this many observations
 //     plant: mujoco              # mujoco | cqdc
 //
 // Randomized smoothing takes σ and the sample count from the task's sim section and its seed from

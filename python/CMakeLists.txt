@@ -28,8 +28,8 @@ set(package_dir ${CMAKE_CURRENT_BINARY_DIR}/contactplan)
 
 # NO_EXTRAS: no link-time optimization (the static libraries are not LTO objects), no strip.
 pybind11_add_module(_contactplan NO_EXTRAS src/module.cc src/bind_model.cc src/bind_sim.cc
-                    src/convert.cc)
-target_link_libraries(_contactplan PRIVATE contactplan_sim)
+                    src/bind_plan.cc src/convert.cc)
+target_link_libraries(_contactplan PRIVATE contactplan_sim contactplan_plan_local)
 target_compile_definitions(_contactplan PRIVATE CONTACTPLAN_VERSION="${PROJECT_VERSION}")
 set_target_properties(_contactplan PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${package_dir})
 
@@ -63,7 +63,7 @@ if(CONTACTPLAN_BUILD_TESTS)
       "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}" "PYTHONDONTWRITEBYTECODE=1"
       "CONTACTPLAN_SOURCE_DIR=${PROJECT_SOURCE_DIR}" "CONTACTPLAN_CLI=$<TARGET_FILE:contactplan>")
   # Standard-library unittest: no test runner beyond the interpreter is needed.
-  foreach(test_name test_model test_step test_rollout)
+  foreach(test_name test_model test_step test_rollout test_plan)
     add_test(NAME python_${test_name}
              COMMAND ${Python_EXECUTABLE} -m unittest -v ${test_name}
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/tests)

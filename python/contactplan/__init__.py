@@ -12,6 +12,8 @@ rollouts, randomized smoothing and execution in MuJoCo, on numpy arrays::
     sim = contactplan.Simulator(model)
     step = sim.step_with_derivatives(model.q_start, model.u_start)
     step.q_next, step.lambda_, step.B       # (nq,), (n_lambda,), (nq, nq_r)
+    result = contactplan.plan(task)         # MPC from the start, validated in MuJoCo
+    result.validation.success
 
 Every array the package returns is a new C-contiguous float64 numpy array.
 Bad input raises ``InputError`` (a ``ValueError``) with the C++ message;
@@ -25,6 +27,9 @@ from contactplan._contactplan import (
     InputError,
     Model,
     ObjectInfo,
+    PlanIteration,
+    PlanResult,
+    PlanValidation,
     PlantResult,
     RandomizedResult,
     RobotJoint,
@@ -37,6 +42,7 @@ from contactplan._contactplan import (
     __version__,
     batch_rollout,
     execute_in_mujoco,
+    plan,
 )
 
 __all__ = [
@@ -45,6 +51,9 @@ __all__ = [
     "InputError",
     "Model",
     "ObjectInfo",
+    "PlanIteration",
+    "PlanResult",
+    "PlanValidation",
     "PlantResult",
     "RandomizedResult",
     "RobotJoint",
@@ -57,4 +66,5 @@ __all__ = [
     "__version__",
     "batch_rollout",
     "execute_in_mujoco",
+    "plan",
 ]

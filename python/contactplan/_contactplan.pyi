@@ -7,7 +7,7 @@ Every returned array is a new C-contiguous float64 numpy array.
 """
 
 import os
-from typing import Mapping, Optional, Sequence, Union
+from typing import List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -334,3 +334,82 @@ def batch_rollout(model: Union[Model, Task], q0: ArrayLike, U: ArrayLike,
 def execute_in_mujoco(model: Union[Model, Task], q0: ArrayLike, U: ArrayLike,
                       timestep: float = 0.0, settle_time: float = 0.0,
                       max_wall_time_s: float = 60.0) -> PlantResult: ...
+
+class PlanIteration:
+    @property
+    def step(self) -> int:
+        """MPC step (0 for trajopt)."""
+    @property
+    def cost(self) -> float: ...
+    @property
+    def predicted_cost(self) -> float: ...
+    @property
+    def candidate_cost(self) -> float:
+        """NaN when the subproblem or the candidate's rollout failed."""
+    @property
+    def ratio(self) -> float: ...
+    @property
+    def trust_radius(self) -> float: ...
+    @property
+    def kappa(self) -> float: ...
+    @property
+    def accepted(self) -> bool: ...
+    @property
+    def solver_status(self) -> str: ...
+    @property
+    def solver_iterations(self) -> int: ...
+
+class PlanValidation:
+    @property
+    def success(self) -> bool:
+        """Plant ok and the settled object within both tolerances."""
+    @property
+    def plant_status(self) -> str:
+        """'ok', 'diverged' or 'time_limit'."""
+    @property
+    def position_error_m(self) -> float: ...
+    @property
+    def orientation_error_deg(self) -> float: ...
+    @property
+    def position_tolerance_m(self) -> float: ...
+    @property
+    def orientation_tolerance_deg(self) -> float: ...
+    @property
+    def settle_time_s(self) -> float: ...
+    @property
+    def q(self) -> FloatArray:
+        """MuJoCo q at t = k h, k = 0 … K, then the settled state: (K + 2, nq)."""
+
+class PlanResult:
+    @property
+    def planner(self) -> str:
+        """'mpc' or 'trajopt'."""
+    @property
+    def model(self) -> str:
+        """'motion_set', 'exact_taylor', 'smoothed_taylor' or 'randomized'."""
+    @property
+    def status(self) -> str:
+        """The planner's own status (docs/result-format.md)."""
+    @property
+    def u(self) -> FloatArray:
+        """Inputs (K, nq_r)."""
+    @property
+    def q(self) -> FloatArray:
+        """trajopt: its CQDC rollout; MPC: the plant's observations (K + 1, nq)."""
+    @property
+    def q_predicted(self) -> FloatArray: ...
+    @property
+    def object_target(self) -> FloatArray: ...
+    @property
+    def position_error_m(self) -> float: ...
+    @property
+    def orientation_error_deg(self) -> float: ...
+    @property
+    def iterations(self) -> List[PlanIteration]: ...
+    @property
+    def validation(self) -> PlanValidation: ...
+    @property
+    def planning_time_s(self) -> float: ...
+
+def plan(task: Union[Model, Task], planner: str = "mpc", model: Optional[str] = None,
+         plant: Optional[str] = None, settle_time: float = 0.5) -> PlanResult: ...

@@ -251,12 +251,6 @@ sim::CqdcOptions ResolveOptions(const model::Model& model, const py::object& opt
   return resolved.cast<sim::CqdcOptions>();
 }
 
-std::shared_ptr<const model::Model> ModelOf(const py::object& object, const char* field) {
-  if (py::isinstance<ModelHandle>(object)) return object.cast<const ModelHandle&>().model;
-  if (py::isinstance<TaskHandle>(object)) return object.cast<const TaskHandle&>().model;
-  throw io::InputError("", field, "expected a Model or a Task");
-}
-
 void BindOptions(py::module_& m) {
   py::class_<sim::CqdcOptions>(
       m, "SimulatorOptions",
@@ -436,6 +430,12 @@ void BindResults(py::module_& m) {
 }
 
 }  // namespace
+
+std::shared_ptr<const model::Model> ModelOf(const py::object& object, const char* field) {
+  if (py::isinstance<ModelHandle>(object)) return object.cast<const ModelHandle&>().model;
+  if (py::isinstance<TaskHandle>(object)) return object.cast<const TaskHandle&>().model;
+  throw io::InputError("", field, "expected a Model or a Task");
+}
 
 void BindSim(py::module_& m) {
   BindOptions(m);

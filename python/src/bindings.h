@@ -23,7 +23,11 @@ struct ModelHandle {
   std::shared_ptr<const model::Model> model;
 };
 
+// The shared C++ Model of a Python Model or Task; throws io::InputError(field) for anything else.
+std::shared_ptr<const model::Model> ModelOf(const pybind11::object& object, const char* field);
+
 void BindModel(pybind11::module_& m);  // Task, Model and their records.
 void BindSim(pybind11::module_& m);    // SimulatorOptions, Simulator, results, MuJoCo execution.
+void BindPlan(pybind11::module_& m);   // plan(): local planning validated in MuJoCo.
 
 }  // namespace contactplan::python

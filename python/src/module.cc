@@ -1,5 +1,5 @@
-// The `_contactplan` extension module: the bindings of bind_model.cc and bind_sim.cc, and the
-// error contract of the Python API:
+// The `_contactplan` extension module: the bindings of bind_model.cc, bind_sim.cc and bind_plan.cc,
+// and the error contract of the Python API:
 //
 //   io::InputError (bad input)  → contactplan.InputError, a subclass of ValueError, with the C++
 //                                 message and the attributes file, field, expected, line;
@@ -68,4 +68,5 @@ PYBIND11_MODULE(_contactplan, m) {
 
   BindModel(m);
   BindSim(m);
+  BindPlan(m);
 }

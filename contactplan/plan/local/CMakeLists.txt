@@ -1,5 +1,5 @@
 add_library(contactplan_plan_local local_model.cc goal.cc trajopt.cc mpc.cc
-                                  planner_options.cc goal_set.cc validation.cc)
+                                  planner_options.cc goal_set.cc validation.cc local_plan.cc)
 target_link_libraries(contactplan_plan_local PUBLIC Eigen3::Eigen contactplan_io contactplan_opt
                       contactplan_model contactplan_sim yaml-cpp)
 

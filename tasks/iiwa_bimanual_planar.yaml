@@ -13,7 +13,8 @@ contact:
   exclude: [[cylinder, table]]   # planar object: the table contact has no normal freedom
 sim:
   h: 0.05
-  mode: smoothed
+  mode: exact        # the true step of rollouts; the planners smooth their local models at kappa
+                     # (a smoothed rollout lets the object float on the barrier: 1.6 cm for the box)
   cone: icecream
   kappa: 100
 start:

@@ -15,7 +15,8 @@ contact:
     - {pair: [tool, box], mu: 0.5}
 sim:
   h: 0.05
-  mode: smoothed
+  mode: exact        # the true step of rollouts; the planners smooth their local models at kappa
+                     # (a smoothed rollout lets the object float on the barrier: 1.6 cm for the box)
   cone: icecream
   kappa: 100
 start:

@@ -99,19 +99,25 @@ void BindPlan(py::module_& m) {
       .def_readonly("ratio", &Iteration::ratio, "Actual over predicted decrease.")
       .def_readonly("trust_radius", &Iteration::trust_radius, "ε used.")
       .def_readonly("kappa", &Iteration::kappa, "κ of the smoothed local models.")
-      .def_readonly("accepted", &Iteration::accepted)
+      .def_readonly("accepted", &Iteration::accepted, "True when the candidate was taken.")
       .def_readonly("solver_status", &Iteration::solver_status, "The conic subproblem's status.")
-      .def_readonly("solver_iterations", &Iteration::solver_iterations);
+      .def_readonly("solver_iterations", &Iteration::solver_iterations,
+                    "Interior-point iterations of the subproblem.");
 
   py::class_<Validation>(m, "PlanValidation", "The plan executed in MuJoCo (read-only).")
       .def_readonly("success", &Validation::success,
                     "Plant ok and the settled object within both tolerances.")
       .def_readonly("plant_status", &Validation::plant_status, "'ok', 'diverged' or 'time_limit'.")
-      .def_readonly("position_error_m", &Validation::position_error_m)
-      .def_readonly("orientation_error_deg", &Validation::orientation_error_deg)
-      .def_readonly("position_tolerance_m", &Validation::position_tolerance_m)
-      .def_readonly("orientation_tolerance_deg", &Validation::orientation_tolerance_deg)
-      .def_readonly("settle_time_s", &Validation::settle_time_s)
+      .def_readonly("position_error_m", &Validation::position_error_m,
+                    "Settled object position error [m].")
+      .def_readonly("orientation_error_deg", &Validation::orientation_error_deg,
+                    "Settled object orientation error [deg].")
+      .def_readonly("position_tolerance_m", &Validation::position_tolerance_m,
+                    "The task's position tolerance [m].")
+      .def_readonly("orientation_tolerance_deg", &Validation::orientation_tolerance_deg,
+                    "The task's orientation tolerance [deg].")
+      .def_readonly("settle_time_s", &Validation::settle_time_s,
+                    "How long the last command was held [s].")
       .def_readonly("q", &Validation::q,
                     "MuJoCo q at t = k h, k = 0 … K, then settled: (K + 2, nq).");
 
@@ -127,10 +133,11 @@ void BindPlan(py::module_& m) {
       .def_readonly("object_target", &PlanResult::object_target, "Goal in object coordinates.")
       .def_readonly("position_error_m", &PlanResult::position_error_m,
                     "Final position error of the planner's own last state.")
-      .def_readonly("orientation_error_deg", &PlanResult::orientation_error_deg)
+      .def_readonly("orientation_error_deg", &PlanResult::orientation_error_deg,
+                    "Final orientation error of the planner's own last state [deg].")
       .def_readonly("iterations", &PlanResult::iterations, "Every trust-region iteration.")
       .def_readonly("validation", &PlanResult::validation, "The MuJoCo verdict.")
-      .def_readonly("planning_time_s", &PlanResult::planning_time_s);
+      .def_readonly("planning_time_s", &PlanResult::planning_time_s, "Wall time of planning [s].");
 
   m.def(
       "plan",

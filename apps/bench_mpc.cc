@@ -12,9 +12,8 @@
 #include "apps/cli_common.h"
 #include "contactplan/io/error.h"
 #include "contactplan/plan/local/goal_set.h"
-#include "contactplan/plan/local/mpc.h"
+#include "contactplan/plan/local/local_plan.h"
 #include "contactplan/plan/local/planner_options.h"
-#include "contactplan/plan/local/validation.h"
 
 namespace contactplan::cli {
 namespace {
@@ -63,13 +62,16 @@ int RunMpcBench(const MpcBenchOptions& options) {
       overrides.push_back(std::string("planner.model=") + plan::ToString(kind));
       overrides.push_back("planner.plant=mujoco");
       const auto model = model::Model::Load(model::ParseTaskFile(set.task_file, overrides));
-      plan::MpcOptions mpc = plan::ParsePlannerOptions(model->task()).mpc;
-      mpc.trajopt.randomized.threads = 1;
-      plan::MpcController controller(model, mpc);
-      const plan::MpcResult result = controller.Run(model->q_start());
-      for (const plan::MpcStep& step : result.steps) step_ms.push_back(1e3 * step.planning_time_s);
-      const plan::Validation validation =
-          plan::ValidateInMujoco(model, controller.goal(), model->q_start(), result.u, kSettleTime);
+      plan::LocalPlanOptions plan_options;
+      plan_options.planner = plan::PlannerKind::kMpc;
+      plan_options.planner_options = plan::ParsePlannerOptions(model->task());
+      plan_options.planner_options.mpc.trajopt.randomized.threads = 1;  // One core per step.
+      plan_options.settle_time_s = kSettleTime;
+      const plan::LocalPlan result = plan::PlanLocally(model, plan_options);
+      for (const plan::MpcStep& step : result.mpc->steps) {
+        step_ms.push_back(1e3 * step.planning_time_s);
+      }
+      const plan::Validation& validation = result.validation;
       successes += validation.success ? 1 : 0;
       position.push_back(validation.error.position_m);
       orientation.push_back(validation.error.orientation_deg);

@@ -21,10 +21,13 @@ build: configure
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600
 
+# The main job on the default task: MPC on the planar hand, validated in MuJoCo, with the playback
+# page and plots. Exit 1 (MuJoCo did not reach the goal) still leaves a result to look at; exit 2
+# (bad input) or a crash fails the target.
 demo: build
-	$(CLI) info tasks/planar_hand_ball.yaml
-	$(CLI) sim tasks/planar_hand_ball.yaml --steps 20 --out out/demo/traj.json
-	@echo "demo: trajectory written to out/demo/traj.json"
+	@$(CLI) plan tasks/planar_hand_ball.yaml --planner mpc --out out/demo; \
+	  status=$$?; if [ $$status -gt 1 ]; then exit $$status; fi
+	@echo "demo: open out/demo/plan.html"
 
 bench: build
 	$(CLI) bench conic --json --sdplib $(or $(CONTACTPLAN_SDPLIB),../shared/data/sdplib)

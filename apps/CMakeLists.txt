@@ -11,6 +11,10 @@ target_compile_definitions(contactplan_cli PRIVATE
 target_sources(contactplan_cli PRIVATE cmd_plan.cc bench_mpc.cc)
 target_link_libraries(contactplan_cli PUBLIC contactplan_plan_local)
 
+# `view` (cmd_view.h): the playback page with the embedded viewer bundle, and the gnuplot plots.
+target_sources(contactplan_cli PRIVATE cmd_view.cc view_page.cc plots.cc)
+target_link_libraries(contactplan_cli PUBLIC contactplan_viewer_bundle)
+
 add_executable(contactplan main.cc)
 target_compile_definitions(contactplan PRIVATE CONTACTPLAN_VERSION="${PROJECT_VERSION}")
 target_link_libraries(contactplan PRIVATE contactplan_cli)
@@ -31,4 +35,7 @@ if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(cli_plan_test SOURCES test/cli_plan_test.cc LIBS nlohmann_json::nlohmann_json)
   target_compile_definitions(cli_plan_test PRIVATE CONTACTPLAN_CLI="$<TARGET_FILE:contactplan>")
   add_dependencies(cli_plan_test contactplan)
+  contactplan_add_test(cli_view_test SOURCES test/cli_view_test.cc LIBS nlohmann_json::nlohmann_json)
+  target_compile_definitions(cli_view_test PRIVATE CONTACTPLAN_CLI="$<TARGET_FILE:contactplan>")
+  add_dependencies(cli_view_test contactplan)
 endif()

@@ -1,22 +1,29 @@
 #include "apps/cmd_plan.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "apps/bench_mpc.h"
 #include "apps/cli_common.h"
+#include "apps/plots.h"
+#include "apps/view_page.h"
 #include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
 #include "contactplan/io/json_eigen.h"
+#include "contactplan/model/scene_export.h"
 #include "contactplan/plan/local/mpc.h"
 #include "contactplan/plan/local/planner_options.h"
 #include "contactplan/plan/local/trajopt.h"
 #include "contactplan/plan/local/validation.h"
+#include "contactplan/sim/cqdc.h"
 
 namespace contactplan::cli {
 namespace {
@@ -30,6 +37,8 @@ struct PlanArgs {
   double settle_time_s = 0.5;
   std::string out;
   bool json = false;
+  bool no_html = false;
+  bool no_plots = false;
 };
 
 using Clock = std::chrono::steady_clock;
@@ -69,6 +78,102 @@ nlohmann::json ErrorJson(const plan::PoseError& error) {
   return {{"position_m", error.position_m}, {"orientation_deg", error.orientation_deg}};
 }
 
+// Frames {"t": t_k, "poses": X_WB per geom-carrying body} of configurations q_k at t_k = k h, the
+// last at `t_last` instead when t_last ≥ 0 (the settled state of the validation).
+nlohmann::json PoseFrames(const model::Model& model, model::Data& data,
+                          const std::vector<Eigen::VectorXd>& q, double t_last) {
+  nlohmann::json poses = model::BodyPosesJson(model, data, q)["poses"];
+  nlohmann::json frames = nlohmann::json::array();
+  for (size_t k = 0; k < q.size(); ++k) {
+    const bool settled = t_last >= 0.0 && k + 1 == q.size();
+    const double t = settled ? t_last : static_cast<double>(k) * model.task().sim.h;
+    frames.push_back({{"t", t}, {"poses", std::move(poses[k])}});
+  }
+  return frames;
+}
+
+// Geom-carrying bodies moved by a robot joint (the joint's body or one of its ancestors').
+nlohmann::json RobotBodies(const model::Model& model) {
+  const mjModel* m = model.mj();
+  std::vector<bool> robot(m->nbody, false);
+  for (const model::RobotJointInfo& joint : model.robot_joints()) {
+    robot[m->jnt_bodyid[joint.joint_id]] = true;
+  }
+  for (int b = 1; b < m->nbody; ++b) robot[b] = robot[b] || robot[m->body_parentid[b]];
+  // GeomBodyNames lists the geom-carrying bodies in body-id order.
+  const std::vector<std::string> bodies = model::GeomBodyNames(model);
+  nlohmann::json names = nlohmann::json::array();
+  size_t row = 0;
+  for (int b = 0; b < m->nbody; ++b) {
+    if (m->body_geomnum[b] == 0) continue;
+    if (robot[b]) names.push_back(bodies[row]);
+    ++row;
+  }
+  return names;
+}
+
+// Per frame q_k the CQDC contacts of the step at (q_k, u_k) (u_{K−1} held at the last frame): the
+// contact point ½ (p_WA + p_WB), the normal n_W (from A to B) and the impulse on B in the world
+// frame, f_n n_W + f_t1 t1_W (+ f_t2 t2_W) with f_n = λ_0 / μ (λ in cone coordinates, sim/cqdc.h).
+nlohmann::json ContactFrames(const std::shared_ptr<const model::Model>& model,
+                             const std::vector<Eigen::VectorXd>& q,
+                             const std::vector<Eigen::VectorXd>& inputs) {
+  sim::CqdcSimulator simulator(model, sim::CqdcOptions::FromTask(model->task()));
+  const mjModel* m = model->mj();
+  auto name = [&](mjtObj type, int id) {
+    const char* n = mj_id2name(m, type, id);
+    return n != nullptr ? std::string(n) : "#" + std::to_string(id);
+  };
+  nlohmann::json frames = nlohmann::json::array();
+  for (size_t k = 0; k < q.size(); ++k) {
+    const Eigen::VectorXd& u =
+        inputs.empty() ? model->u_start() : inputs[std::min(k, inputs.size() - 1)];
+    const sim::StepResult& step = simulator.Step(q[k], u);
+    const int d = step.tangent_dim;
+    // Planar steps leave out the contacts whose normal leaves the x-y plane (sim/cqdc.h).
+    std::vector<const contact::Contact*> used;
+    for (const contact::Contact& c : simulator.contacts()) {
+      if (d == 2 || c.in_plane) used.push_back(&c);
+    }
+    if (static_cast<Eigen::Index>(used.size()) * (1 + d) != step.lambda.size()) {
+      throw std::logic_error("CQDC step: " + std::to_string(step.lambda.size()) +
+                             " impulse entries for " + std::to_string(used.size()) + " contacts");
+    }
+    nlohmann::json contacts = nlohmann::json::array();
+    for (size_t i = 0; i < used.size(); ++i) {
+      const contact::Contact& c = *used[i];
+      const Eigen::VectorXd lambda = step.lambda.segment((1 + d) * i, 1 + d);
+      Eigen::Vector3d impulse = lambda[0] / c.mu * c.n_W + lambda[1] * c.t1_W;
+      if (d == 2) impulse += lambda[2] * c.t2_W;
+      contacts.push_back({{"geoms", {name(mjOBJ_GEOM, c.geom_a), name(mjOBJ_GEOM, c.geom_b)}},
+                          {"phi", c.phi},
+                          {"point", io::ToJson(0.5 * (c.p_WA + c.p_WB))},
+                          {"normal", io::ToJson(c.n_W)},
+                          {"impulse", io::ToJson(impulse)}});
+    }
+    frames.push_back({{"t", static_cast<double>(k) * model->task().sim.h},
+                      {"step_status", sim::ToString(step.status)},
+                      {"contacts", std::move(contacts)}});
+  }
+  return frames;
+}
+
+// Position and orientation error of the goal object along q, at the frames' times.
+nlohmann::json ErrorSeries(const plan::ObjectGoal& goal, const std::vector<Eigen::VectorXd>& q,
+                           const nlohmann::json& frames) {
+  nlohmann::json t = nlohmann::json::array(), position = nlohmann::json::array(),
+                 orientation = nlohmann::json::array();
+  for (size_t k = 0; k < q.size(); ++k) {
+    const plan::PoseError error = goal.Error(q[k]);
+    t.push_back(frames[k]["t"]);
+    position.push_back(error.position_m);
+    orientation.push_back(error.orientation_deg);
+  }
+  return {{"t", std::move(t)},
+          {"position_m", std::move(position)},
+          {"orientation_deg", std::move(orientation)}};
+}
+
 int RunPlan(const PlanArgs& args) {
   const Clock::time_point start = Clock::now();
   auto elapsed = [&]() { return std::chrono::duration<double>(Clock::now() - start).count(); };
@@ -97,7 +202,7 @@ int RunPlan(const PlanArgs& args) {
 
   nlohmann::json result;
   result["format"] = "contactplan.result";
-  result["version"] = 1;
+  result["version"] = kPageResultVersion;
   result["task"] = model->task().name;
   result["task_file"] = model->task().file;
   result["model_file"] = model->task().model_file;
@@ -174,10 +279,29 @@ int RunPlan(const PlanArgs& args) {
       plan::ValidateInMujoco(model, *goal, q0, inputs, args.settle_time_s);
   result["inputs"] = Trajectory(inputs);
   result["states"] = Trajectory(states);
-  result["object"] = {{"body", goal->object().body},
-                      {"target", io::ToJson(goal->target())},
-                      {"predicted", ObjectTrajectory(predicted, goal->object())},
-                      {"executed", ObjectTrajectory(validation.q, goal->object())}};
+  model::Data data(model);
+  const double h = model->task().sim.h;
+  // The plant samples t = k h, k = 0 … K, then the settled state (when it held the last command
+  // for a settle time and did not stop early).
+  const bool settled = validation.q.size() == inputs.size() + 2;
+  const double t_settled =
+      settled ? static_cast<double>(inputs.size()) * h + validation.settle_time_s : -1.0;
+  nlohmann::json frames = {{"bodies", model::GeomBodyNames(*model)},
+                           {"robot_bodies", RobotBodies(*model)},
+                           {"predicted", PoseFrames(*model, data, predicted, -1.0)},
+                           {"executed", PoseFrames(*model, data, validation.q, t_settled)}};
+  result["object"] = {
+      {"body", goal->object().body},
+      {"kind", goal->object().kind == model::ObjectKind::kPlanar ? "planar" : "free"},
+      {"target", io::ToJson(goal->target())},
+      {"predicted", ObjectTrajectory(predicted, goal->object())},
+      {"executed", ObjectTrajectory(validation.q, goal->object())},
+      {"errors",
+       {{"predicted", ErrorSeries(*goal, predicted, frames["predicted"])},
+        {"executed", ErrorSeries(*goal, validation.q, frames["executed"])}}}};
+  result["scene"] = model::SceneJson(*model);
+  result["frames"] = std::move(frames);
+  result["contacts"] = ContactFrames(model, predicted, inputs);
   result["iterations"] = std::move(iterations);
   result["solver_statuses"] = solver_statuses;
   result["validation"] = {{"plant", "mujoco"},
@@ -191,7 +315,19 @@ int RunPlan(const PlanArgs& args) {
   result["timings"] = {
       {"planning_s", planning_s}, {"validation_s", validation.wall_time_s}, {"total_s", elapsed()}};
 
-  if (!args.out.empty()) io::WriteFileAtomically(args.out + "/result.json", result.dump(1) + "\n");
+  std::vector<std::string> written;
+  if (!args.out.empty()) {
+    const std::string result_path = args.out + "/result.json";
+    io::WriteFileAtomically(result_path, result.dump(1) + "\n");
+    written.push_back(result_path);
+    if (!args.no_html) {
+      WritePage(result, result_path, args.out + "/plan.html");
+      written.push_back(args.out + "/plan.html");
+    }
+    if (!args.no_plots) {
+      for (std::string& path : WritePlots(result, args.out)) written.push_back(std::move(path));
+    }
+  }
   if (args.json) {
     std::cout << result.dump() << "\n";
   } else {
@@ -199,7 +335,7 @@ int RunPlan(const PlanArgs& args) {
               << (validation.success ? "success" : "failure") << " (MuJoCo: position error "
               << validation.error.position_m << " m, orientation error "
               << validation.error.orientation_deg << " deg)\n";
-    if (!args.out.empty()) std::cout << "wrote       " << args.out << "/result.json\n";
+    for (const std::string& path : written) std::cout << "wrote       " << path << "\n";
   }
   return validation.success ? kExitSuccess : kExitFailure;
 }
@@ -221,8 +357,12 @@ void RegisterPlanCommands(CLI::App* app, int* exit_code) {
       ->add_option("--settle", args->settle_time_s,
                    "MuJoCo validation: hold the last command this long before measuring [s]")
       ->capture_default_str();
-  command->add_option("--out", args->out, "Write DIR/result.json");
+  command->add_option("--out", args->out,
+                      "Write DIR/result.json, DIR/plan.html and DIR/{cost,error,plan}.svg");
   command->add_flag("--json", args->json, "Print the result as one JSON object");
+  command->add_flag("--no-html", args->no_html, "With --out: do not write DIR/plan.html");
+  command->add_flag("--no-plots", args->no_plots,
+                    "With --out: do not write the gnuplot plots DIR/{cost,error,plan}.svg");
   command->callback(
       [args, exit_code]() { *exit_code = RunCommand([&]() { return RunPlan(*args); }); });
 

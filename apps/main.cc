@@ -7,6 +7,7 @@
 #include "apps/cmd_info.h"
 #include "apps/cmd_plan.h"
 #include "apps/cmd_sim.h"
+#include "apps/cmd_view.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"contactplan: contact-rich manipulation planning"};
@@ -17,6 +18,7 @@ int main(int argc, char** argv) {
   contactplan::cli::RegisterSimCommand(&app, &exit_code);
   contactplan::cli::RegisterConicCommands(&app, &exit_code);
   contactplan::cli::RegisterPlanCommands(&app, &exit_code);
+  contactplan::cli::RegisterViewCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,7 +1,8 @@
 // `contactplan plan`: exit 0 when MuJoCo validates the plan, 1 with the achieved error when it does
-// not, and a versioned result.json either way.
+// not, and a versioned result.json either way, with the playback page and the plots beside it.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -39,10 +40,53 @@ TEST_F(CliPlanTest, ReachedGoalExitsZero) {
       0);
   const nlohmann::json result = Result();
   EXPECT_EQ(result["format"], "contactplan.result");
-  EXPECT_EQ(result["version"], 1);
+  EXPECT_EQ(result["version"], 2);
   EXPECT_TRUE(result["validation"]["success"].get<bool>());
   EXPECT_LE(result["validation"]["position_error_m"].get<double>(), 0.01);
   EXPECT_EQ(result["inputs"].size() + 1, result["states"].size());
+  for (const char* file : {"plan.html", "cost.svg", "error.svg", "plan.svg"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir_ / file)) << file;
+  }
+}
+
+TEST_F(CliPlanTest, ResultHasOneFrameAndContactListPerPredictedState) {
+  // Exit 0 or 1 (MuJoCo's verdict on the open-loop plan): a result either way.
+  EXPECT_LE(RunCliExitCode("plan " + Task("planar_pusher_box") +
+                           " --planner trajopt --no-html --no-plots --out " + dir_.string()),
+            1);
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "plan.html"));
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "cost.svg"));
+  const nlohmann::json result = Result();
+  const nlohmann::json& frames = result["frames"];
+  EXPECT_EQ(frames["bodies"], nlohmann::json({"world", "pusher", "box"}));
+  EXPECT_EQ(frames["robot_bodies"], nlohmann::json({"pusher"}));
+  ASSERT_EQ(frames["predicted"].size(), result["object"]["predicted"].size());
+  ASSERT_EQ(frames["executed"].size(), result["object"]["executed"].size());
+  ASSERT_EQ(result["contacts"].size(), frames["predicted"].size());
+  const double h = result["h"].get<double>();
+  const size_t K = result["inputs"].size();
+  for (size_t k = 0; k < frames["predicted"].size(); ++k) {
+    const nlohmann::json& frame = frames["predicted"][k];
+    EXPECT_NEAR(frame["t"].get<double>(), k * h, 1e-12);
+    // The box's pose is its planar coordinates (x, y, θ) at z = 0.025 (the body's offset).
+    const nlohmann::json& box = frame["poses"][2];
+    const nlohmann::json& q_box = result["object"]["predicted"][k];
+    EXPECT_NEAR(box[0].get<double>(), q_box[0].get<double>(), 1e-12);
+    EXPECT_NEAR(box[1].get<double>(), q_box[1].get<double>(), 1e-12);
+    EXPECT_NEAR(box[2].get<double>(), 0.025, 1e-12);
+    EXPECT_NEAR(2 * std::atan2(box[6].get<double>(), box[3].get<double>()), q_box[2].get<double>(),
+                1e-12);
+  }
+  EXPECT_NEAR(frames["executed"].back()["t"].get<double>(),
+              K * h + result["validation"]["settle_time_s"].get<double>(), 1e-12);
+  // The pusher starts 5 mm from the box's −x face: one contact, normal +x, pushing the box +x.
+  const nlohmann::json& first = result["contacts"][0]["contacts"];
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0]["geoms"], nlohmann::json({"pusher", "box"}));
+  EXPECT_NEAR(first[0]["phi"].get<double>(), 0.005, 1e-9);
+  EXPECT_NEAR(first[0]["normal"][0].get<double>(), 1.0, 1e-9);
+  EXPECT_GT(first[0]["impulse"][0].get<double>(), 0.0);
+  EXPECT_EQ(result["object"]["errors"]["executed"]["t"].size(), frames["executed"].size());
 }
 
 TEST_F(CliPlanTest, UnreachableGoalExitsOneWithTheAchievedError) {

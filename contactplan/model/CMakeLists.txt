@@ -1,10 +1,15 @@
-add_library(contactplan_model task.cc mjcf_compat.cc model.cc)
-target_link_libraries(contactplan_model PUBLIC Eigen3::Eigen contactplan_mujoco yaml-cpp contactplan_io)
+add_library(contactplan_model task.cc mjcf_compat.cc model.cc scene_export.cc)
+target_link_libraries(contactplan_model PUBLIC Eigen3::Eigen contactplan_mujoco yaml-cpp contactplan_io
+                                               nlohmann_json::nlohmann_json)
 
 if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(model_task_test SOURCES test/task_test.cc LIBS contactplan_model)
   contactplan_add_test(model_scenes_test SOURCES test/scenes_test.cc LIBS contactplan_model)
   target_compile_definitions(model_scenes_test
+                             PRIVATE CONTACTPLAN_SOURCE_DIR_DEFAULT="${contactplan_SOURCE_DIR}")
+  contactplan_add_test(model_scene_export_test SOURCES test/scene_export_test.cc
+                       LIBS contactplan_model)
+  target_compile_definitions(model_scene_export_test
                              PRIVATE CONTACTPLAN_SOURCE_DIR_DEFAULT="${contactplan_SOURCE_DIR}")
   contactplan_add_test(model_mjcf_compat_test SOURCES test/mjcf_compat_test.cc LIBS contactplan_model)
   # The Menagerie models are not in the repository: the test runs where CONTACTPLAN_MENAGERIE names

@@ -19,10 +19,7 @@
 #include "contactplan/io/error.h"
 #include "contactplan/io/json_eigen.h"
 #include "contactplan/model/scene_export.h"
-#include "contactplan/plan/local/mpc.h"
-#include "contactplan/plan/local/planner_options.h"
-#include "contactplan/plan/local/trajopt.h"
-#include "contactplan/plan/local/validation.h"
+#include "contactplan/plan/local/local_plan.h"
 #include "contactplan/sim/cqdc.h"
 
 namespace contactplan::cli {
@@ -177,28 +174,33 @@ nlohmann::json ErrorSeries(const plan::ObjectGoal& goal, const std::vector<Eigen
 int RunPlan(const PlanArgs& args) {
   const Clock::time_point start = Clock::now();
   auto elapsed = [&]() { return std::chrono::duration<double>(Clock::now() - start).count(); };
-  if (args.planner != "mpc" && args.planner != "trajopt") {
-    throw io::InputError("", "--planner", "mpc or trajopt (got '" + args.planner + "')");
-  }
+  plan::LocalPlanOptions options;
+  options.planner = plan::ParsePlannerKind(args.planner, "--planner");
   TaskArgs task_args = args.task;
   if (args.seed >= 0) task_args.overrides.push_back("seed=" + std::to_string(args.seed));
   if (!args.model.empty()) task_args.overrides.push_back("planner.model=" + args.model);
   if (!args.plant.empty()) task_args.overrides.push_back("planner.plant=" + args.plant);
   if (!(args.settle_time_s >= 0)) throw io::InputError("", "--settle", "a time >= 0");
+  options.settle_time_s = args.settle_time_s;
   const auto model = LoadTaskModel(task_args);
-  const plan::PlannerOptions options = plan::ParsePlannerOptions(model->task());
-  const Eigen::VectorXd q0 = model->q_start();
+  options.planner_options = plan::ParsePlannerOptions(model->task());
 
   // Progress lines once the run is longer than a second.
-  auto report = [&](const std::string& what, int index, double cost, const plan::PoseError* error,
-                    double seconds) {
-    if (seconds < 1.0) return;
-    std::cerr << "contactplan plan: " << what << " " << index << "  cost " << cost;
-    if (error != nullptr) {
-      std::cerr << "  error " << error->position_m << " m " << error->orientation_deg << " deg";
-    }
-    std::cerr << "  elapsed " << seconds << " s\n";
-  };
+  const std::string what = options.planner == plan::PlannerKind::kMpc ? "step" : "iteration";
+  const plan::LocalPlan local =
+      plan::PlanLocally(model, options, [&](int index, double cost, const plan::PoseError* error) {
+        const double seconds = elapsed();
+        if (seconds < 1.0) return;
+        std::cerr << "contactplan plan: " << what << " " << index << "  cost " << cost;
+        if (error != nullptr) {
+          std::cerr << "  error " << error->position_m << " m " << error->orientation_deg << " deg";
+        }
+        std::cerr << "  elapsed " << seconds << " s\n";
+      });
+  const plan::ObjectGoal* goal = &local.goal;
+  const plan::Validation& validation = local.validation;
+  const std::vector<Eigen::VectorXd>& inputs = local.u;
+  const std::vector<Eigen::VectorXd>& predicted = local.q_predicted;
 
   nlohmann::json result;
   result["format"] = "contactplan.result";
@@ -206,59 +208,32 @@ int RunPlan(const PlanArgs& args) {
   result["task"] = model->task().name;
   result["task_file"] = model->task().file;
   result["model_file"] = model->task().model_file;
-  result["planner"] = args.planner;
-  result["model"] = plan::ToString(options.trajopt.model);
+  result["planner"] = plan::ToString(local.planner);
+  result["model"] = plan::ToString(options.planner_options.trajopt.model);
   result["seed"] = model->task().seed;
   result["h"] = model->task().sim.h;
   nlohmann::json names = nlohmann::json::array();
   for (int i = 0; i < model->nq(); ++i) names.push_back(model->CoordinateName(i));
   result["coordinates"] = std::move(names);
+  result["status"] = local.status;
 
-  std::vector<Eigen::VectorXd> inputs, states, predicted;
   std::map<std::string, int> solver_statuses;
   nlohmann::json iterations = nlohmann::json::array();
-  double planning_s = 0.0;
-  std::unique_ptr<plan::ObjectGoal> goal;
-  if (args.planner == "trajopt") {
-    plan::TrajectoryOptimizer optimizer(model, options.trajopt);
-    goal = std::make_unique<plan::ObjectGoal>(optimizer.goal());
-    optimizer.SetProgress([&](int i, const plan::TrajoptIteration& it, double) {
-      report("iteration", i, it.accepted ? it.candidate_cost : it.cost, nullptr, elapsed());
-    });
-    const plan::TrajoptResult plan = optimizer.Solve(q0, model->u_start(), {});
-    planning_s = plan.time_s;
-    inputs = plan.u;
-    states = plan.q;
-    predicted = plan.q;
-    for (const plan::TrajoptIteration& it : plan.iterations) {
-      ++solver_statuses[it.solver_status];
-      iterations.push_back(IterationJson(it));
-    }
-    result["status"] = plan::ToString(plan.status);
-    result["initial_cost"] = plan.initial_cost;
-    result["cost"] = plan.cost;
-    result["final_error"] = ErrorJson(goal->Error(plan.q.back()));
+  for (const auto& [step, it] : local.Iterations()) {
+    ++solver_statuses[it->solver_status];
+    nlohmann::json j = IterationJson(*it);
+    if (local.mpc) j["step"] = step;
+    iterations.push_back(std::move(j));
+  }
+  if (local.trajopt) {
+    result["initial_cost"] = local.trajopt->initial_cost;
+    result["cost"] = local.trajopt->cost;
+    result["final_error"] = ErrorJson(goal->Error(local.q.back()));
   } else {
-    plan::MpcController controller(model, options.mpc);
-    goal = std::make_unique<plan::ObjectGoal>(controller.goal());
-    const plan::MpcResult mpc = controller.Run(q0, [&](int k, const plan::MpcStep& step, double) {
-      report("step", k, step.cost, &step.error, elapsed());
-    });
-    planning_s = mpc.time_s;
-    inputs = mpc.u;
-    states = mpc.q;
-    predicted.push_back(q0);
     nlohmann::json steps = nlohmann::json::array();
     std::vector<double> step_ms;
-    for (size_t k = 0; k < mpc.steps.size(); ++k) {
-      const plan::MpcStep& step = mpc.steps[k];
-      if (step.q_predicted.size() > 0) predicted.push_back(step.q_predicted);
-      for (const plan::TrajoptIteration& it : step.iterations) {
-        ++solver_statuses[it.solver_status];
-        nlohmann::json j = IterationJson(it);
-        j["step"] = k;
-        iterations.push_back(std::move(j));
-      }
+    for (size_t k = 0; k < local.mpc->steps.size(); ++k) {
+      const plan::MpcStep& step = local.mpc->steps[k];
       step_ms.push_back(1e3 * step.planning_time_s);
       steps.push_back({{"step", k},
                        {"trajopt_status", plan::ToString(step.trajopt_status)},
@@ -267,18 +242,16 @@ int RunPlan(const PlanArgs& args) {
                        {"planning_time_s", step.planning_time_s},
                        {"error", ErrorJson(step.error)}});
     }
-    result["status"] = plan::ToString(mpc.status);
-    result["plant"] = plan::ToString(options.mpc.plant);
+    result["plant"] = plan::ToString(options.planner_options.mpc.plant);
     result["mpc_steps"] = std::move(steps);
-    result["final_error"] = ErrorJson(mpc.final_error);
+    result["final_error"] = ErrorJson(local.mpc->final_error);
     std::sort(step_ms.begin(), step_ms.end());
     result["median_step_ms"] = step_ms.empty() ? 0.0 : step_ms[step_ms.size() / 2];
   }
+  const double planning_s = local.planning_time_s;
 
-  const plan::Validation validation =
-      plan::ValidateInMujoco(model, *goal, q0, inputs, args.settle_time_s);
   result["inputs"] = Trajectory(inputs);
-  result["states"] = Trajectory(states);
+  result["states"] = Trajectory(local.q);
   model::Data data(model);
   const double h = model->task().sim.h;
   // The plant samples t = k h, k = 0 … K, then the settled state (when it held the last command

@@ -89,6 +89,8 @@ void ConeSet::Init(int zero, int nonnegative, const std::vector<int>& second_ord
     PsdScaling scaling;
     scaling.R = Eigen::MatrixXd::Identity(p, p);
     scaling.Rinv = Eigen::MatrixXd::Identity(p, p);
+    scaling.Q = Eigen::MatrixXd::Identity(p, p);
+    scaling.T = Eigen::MatrixXd::Identity(p, p);
     scaling.work1.resize(p, p);
     scaling.work2.resize(p, p);
     scaling.work3.resize(p, p);
@@ -211,6 +213,22 @@ void ConeSet::ProjectionJacobian(const Eigen::VectorXd& v, Eigen::SparseMatrix<d
   D->setFromTriplets(trips.begin(), trips.end());
 }
 
+template <typename Svd>
+bool ConeSet::SetNtScaling(const Svd& svd, const Eigen::MatrixXd& Ls, const Eigen::MatrixXd& Lz,
+                           PsdScaling* sc) {
+  // L_zᵀ L_s = U Λ Vᵀ:  R = L_s V Λ^{−1/2},  R⁻¹ = Λ^{−1/2} Uᵀ L_zᵀ,  Q = R Rᵀ,  T = R⁻ᵀ R⁻¹.
+  sc->lambda = svd.singularValues();
+  if (!(sc->lambda.minCoeff() > 0.0)) return false;
+  const Eigen::VectorXd inv_sqrt = sc->lambda.array().rsqrt();
+  sc->R.noalias() = Ls * svd.matrixV();
+  sc->R = sc->R * inv_sqrt.asDiagonal();
+  sc->Rinv.noalias() = svd.matrixU().transpose() * Lz.transpose();
+  sc->Rinv = inv_sqrt.asDiagonal() * sc->Rinv;
+  sc->Q.noalias() = sc->R * sc->R.transpose();
+  sc->T.noalias() = sc->Rinv.transpose() * sc->Rinv;
+  return true;
+}
+
 bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) {
   lambda_.head(zero_).setZero();
   for (int i = zero_; i < zero_ + nonnegative_; ++i) {
@@ -252,15 +270,16 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
     if (llt_s.info() != Eigen::Success || llt_z.info() != Eigen::Success) return false;
     const Eigen::MatrixXd Ls = llt_s.matrixL();
     const Eigen::MatrixXd Lz = llt_z.matrixL();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Lz.transpose() * Ls,
-                                          Eigen::ComputeFullU | Eigen::ComputeFullV);
-    sc.lambda = svd.singularValues();
-    if (!(sc.lambda.minCoeff() > 0.0)) return false;
-    const Eigen::VectorXd inv_sqrt = sc.lambda.array().rsqrt();
-    sc.R.noalias() = Ls * svd.matrixV();
-    sc.R = sc.R * inv_sqrt.asDiagonal();
-    sc.Rinv.noalias() = svd.matrixU().transpose() * Lz.transpose();
-    sc.Rinv = inv_sqrt.asDiagonal() * sc.Rinv;
+    // Jacobi SVD for small cones; divide and conquer (much faster for large p) otherwise.
+    sc.work3.noalias() = Lz.transpose() * Ls;
+    const bool ok = p <= kJacobiSvdMaxSide
+                        ? SetNtScaling(Eigen::JacobiSVD<Eigen::MatrixXd>(
+                                           sc.work3, Eigen::ComputeFullU | Eigen::ComputeFullV),
+                                       Ls, Lz, &sc)
+                        : SetNtScaling(Eigen::BDCSVD<Eigen::MatrixXd>(
+                                           sc.work3, Eigen::ComputeFullU | Eigen::ComputeFullV),
+                                       Ls, Lz, &sc);
+    if (!ok) return false;
     sc.work1.setZero();
     sc.work1.diagonal() = sc.lambda;
     Svec(sc.work1, lambda_.data() + b.offset);
@@ -359,10 +378,38 @@ void ConeSet::ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
     const Block& b = psd_[c];
     PsdScaling& sc = psd_scaling_[c];
     Smat(v.data() + b.offset, b.side, &sc.work1);
-    sc.work2.noalias() = sc.R.transpose() * sc.work1;
-    sc.work3.noalias() = sc.work2 * sc.R;
-    sc.work2.noalias() = sc.R * sc.work3;
-    sc.work3.noalias() = sc.work2 * sc.R.transpose();
+    sc.work2.noalias() = sc.Q * sc.work1;
+    sc.work3.noalias() = sc.work2 * sc.Q;
+    Svec(sc.work3, out->data() + b.offset);
+  }
+}
+
+void ConeSet::ApplyHinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
+  out->head(zero_).setZero();
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = v[i] / (w_[i] * w_[i]);
+  for (size_t c = 0; c < soc_.size(); ++c) {
+    // W⁻² x with W⁻¹ = η⁻¹ (2 J v vᵀ J − J), applied twice.
+    const int o = soc_[c].offset, k = soc_[c].dim;
+    const double* w = w_.data() + o;
+    const double* vp = v.data() + o;
+    double* op = out->data() + o;
+    const double inv_eta = 1.0 / eta_[c];
+    double t = w[0] * vp[0];
+    for (int i = 1; i < k; ++i) t -= w[i] * vp[i];
+    op[0] = inv_eta * (2.0 * w[0] * t - vp[0]);
+    for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + vp[i]);
+    t = w[0] * op[0];
+    for (int i = 1; i < k; ++i) t -= w[i] * op[i];
+    op[0] = inv_eta * (2.0 * w[0] * t - op[0]);
+    for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + op[i]);
+  }
+  for (size_t c = 0; c < psd_.size(); ++c) {
+    // H⁻¹(X) = T X T with T = R⁻ᵀ R⁻¹.
+    const Block& b = psd_[c];
+    PsdScaling& sc = psd_scaling_[c];
+    Smat(v.data() + b.offset, b.side, &sc.work1);
+    sc.work2.noalias() = sc.T * sc.work1;
+    sc.work3.noalias() = sc.work2 * sc.T;
     Svec(sc.work3, out->data() + b.offset);
   }
 }
@@ -480,6 +527,14 @@ void ConeSet::SecondOrderHBlock(int c, Eigen::MatrixXd* H) const {
   H->noalias() = eta_[c] * eta_[c] * W * W;
 }
 
+double ConeSet::SecondOrderHinv(int c, double* u) const {
+  const Block& block = soc_[c];
+  const double* v = w_.data() + block.offset;
+  u[0] = 2.0 * v[0] * v[0] - 1.0;
+  for (int i = 1; i < block.dim; ++i) u[i] = -2.0 * v[0] * v[i];
+  return 1.0 / (eta_[c] * eta_[c]);
+}
+
 void ConeSet::PsdHBlock(int c, Eigen::MatrixXd* H) const {
   // H(X) = Q X Q, Q = R Rᵀ: the svec basis element of (i, j) maps to
   // q_i q_iᵀ (i = j) or (q_i q_jᵀ + q_j q_iᵀ) / √2 (i ≠ j).
@@ -487,7 +542,7 @@ void ConeSet::PsdHBlock(int c, Eigen::MatrixXd* H) const {
   H->resize(block.dim, block.dim);
   const PsdScaling& sc = psd_scaling_[c];
   const int p = block.side;
-  const Eigen::MatrixXd Q = sc.R * sc.R.transpose();
+  const Eigen::MatrixXd& Q = sc.Q;
   Eigen::MatrixXd X(p, p);
   int col = 0;
   for (int j = 0; j < p; ++j) {

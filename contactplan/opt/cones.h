@@ -73,12 +73,13 @@ class ConeSet {
   bool UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z);
   const Eigen::VectorXd& lambda() const { return lambda_; }
 
-  // out = W v, Wᵀ v, W⁻¹ v, W⁻ᵀ v, H v = WᵀW v. `out` must not alias `v`.
+  // out = W v, Wᵀ v, W⁻¹ v, W⁻ᵀ v, H v = WᵀW v, H⁻¹ v = W⁻¹W⁻ᵀ v. `out` must not alias `v`.
   void ApplyW(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void ApplyWt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void ApplyWinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void ApplyWinvT(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
+  void ApplyHinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
 
   // out = u ∘ v (the Jordan product); out = λ ∘ λ; out = λ \ r (solves λ ∘ out = r).
   void JordanProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
@@ -97,6 +98,11 @@ class ConeSet {
   void PsdHBlock(int c, Eigen::MatrixXd* H) const;
   // H_ii of nonnegative row i (w_i²).
   double NonnegativeH(int i) const { return w_[i] * w_[i]; }
+  // Second-order cone `c`: H⁻¹ = η⁻² (2 u uᵀ − J) with u = J w̄ (w̄ = 2 v₀ v − e from v of the
+  // scaling above); writes u (dim values) and returns η⁻².
+  double SecondOrderHinv(int c, double* u) const;
+  // PSD cone `c`: T = R⁻ᵀ R⁻¹ = (R Rᵀ)⁻¹, so that H⁻¹(X) = T X T (p × p).
+  const Eigen::MatrixXd& PsdHinvFactor(int c) const { return psd_scaling_[c].T; }
 
   // svec / smat for a side-p PSD cone (lower triangle by columns, off-diagonals scaled by √2).
   static void Smat(const double* v, int p, Eigen::MatrixXd* X);
@@ -107,9 +113,14 @@ class ConeSet {
   void ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
 
   struct PsdScaling {
-    Eigen::MatrixXd R, Rinv, work1, work2, work3;
+    Eigen::MatrixXd R, Rinv, Q, T, work1, work2, work3;  // Q = R Rᵀ, T = Q⁻¹ = R⁻ᵀ R⁻¹.
     Eigen::VectorXd lambda;
   };
+  // Cones of side ≤ this use the Jacobi SVD in UpdateScaling, larger ones BDCSVD.
+  static constexpr int kJacobiSvdMaxSide = 32;
+  template <typename Svd>
+  static bool SetNtScaling(const Svd& svd, const Eigen::MatrixXd& Ls, const Eigen::MatrixXd& Lz,
+                           PsdScaling* sc);
 
   int m_ = 0, zero_ = 0, nonnegative_ = 0, degree_ = 0;
   std::vector<Block> soc_, psd_;

@@ -139,6 +139,7 @@ struct ConicSolver::Impl {
   double cs = 1.0;
   double norm_b = 0.0, norm_c = 0.0;
   Eigen::MatrixXd Pd, Ad;  // Dense copies (dense path).
+  KktMethod method = KktMethod::kDense;
   bool dense = false;
 
   ConeSet cones;
@@ -152,7 +153,7 @@ struct ConicSolver::Impl {
   // Work vectors (allocated in Setup).
   Eigen::VectorXd Px, Ax, Atz, rx, rz, x1, z1, x2, z2, dx, dz, ds, ds_s, dz_s, ds_aff_s, dz_aff_s,
       d_s, e_m, t_m, u_m, v_tau, t_n, u_n, rhs_x, rhs_z, ref_ex, ref_ez, ref_cx, ref_cz, ref_tn,
-      ref_tm, col_scale, row_scale, orig_n, orig_m;
+      ref_tm, ref_sz, col_scale, row_scale, orig_n, orig_m;
   double r_tau = 0.0, xPx = 0.0, tau_denominator = -1.0;
   double dtau = 0.0, dkappa = 0.0;
 
@@ -249,14 +250,29 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
   }
   Phat = orig.P;
 
-  dense = opt.kkt_method == KktMethod::kDense ||
-          (opt.kkt_method == KktMethod::kAuto && n + m <= opt.dense_max_dimension);
+  method = opt.kkt_method;
+  if (method == KktMethod::kAuto) {
+    int psd_rows = 0;
+    for (const ConeSet::Block& b : cones.psd_blocks()) psd_rows += b.dim;
+    if (Phat.nonZeros() == 0 && m > 0 && 2 * psd_rows >= m) {
+      method = KktMethod::kNormalEquations;
+    } else if (n + m <= opt.dense_max_dimension) {
+      method = KktMethod::kDense;
+    } else {
+      method = KktMethod::kSparse;
+    }
+  }
+  dense = method == KktMethod::kDense;
   if (dense) {
     kkt = std::make_unique<DenseKkt>();
     Pd.setZero(n, n);
     Ad.setZero(m, n);
   } else {
-    kkt = std::make_unique<SparseKkt>();
+    if (method == KktMethod::kNormalEquations) {
+      kkt = std::make_unique<NormalKkt>();
+    } else {
+      kkt = std::make_unique<SparseKkt>();
+    }
     Pd.resize(0, 0);
     Ad.resize(0, 0);
   }
@@ -265,9 +281,9 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
     v->setZero(n);
   }
   for (Eigen::VectorXd* v :
-       {&z,      &s,        &Ax,        &rz,     &z1,   &z2,    &dz,  &ds,    &ds_s,
-        &dz_s,   &ds_aff_s, &dz_aff_s,  &d_s,    &e_m,  &t_m,   &u_m, &rhs_z, &ref_ez,
-        &ref_cz, &ref_tm,   &row_scale, &orig_m, &bhat, &b_int, &E}) {
+       {&z,      &s,        &Ax,       &rz,        &z1,     &z2,   &dz,    &ds,    &ds_s,
+        &dz_s,   &ds_aff_s, &dz_aff_s, &d_s,       &e_m,    &t_m,  &u_m,   &rhs_z, &ref_ez,
+        &ref_cz, &ref_tm,   &ref_sz,   &row_scale, &orig_m, &bhat, &b_int, &E}) {
     v->setZero(m);
   }
   result.x.setZero(n);
@@ -404,7 +420,17 @@ bool ConicSolver::Impl::FactorKkt() {
 void ConicSolver::Impl::SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorXd& bz,
                                  Eigen::VectorXd* ox, Eigen::VectorXd* oz) {
   kkt->Solve(cones, bx, bz, ox, oz);
-  const double norm_rhs = std::max(InfNorm(bx), InfNorm(bz));
+  // The normal-equations path measures the z rows in the scaled frame, ê_z = W⁻ᵀ(b_z − A o_x) +
+  // W o_z (= W⁻ᵀ e_z; zero-cone rows unscaled): there H = WᵀW is typically very ill-conditioned
+  // and H o_z cannot be evaluated to the accuracy of o_z itself.
+  const bool scaled = method == KktMethod::kNormalEquations;
+  const int m0 = cones.zero_rows();
+  double norm_bz = InfNorm(bz);
+  if (scaled) {
+    cones.ApplyWinvT(bz, &ref_tm);
+    norm_bz = std::max(InfNorm(ref_tm), InfNorm(bz.head(m0)));
+  }
+  const double norm_rhs = std::max(InfNorm(bx), norm_bz);
   const double target = opt.refinement_abstol + opt.refinement_reltol * norm_rhs;
   double previous = kInf;
   for (int k = 0; k <= opt.refinement_max_iterations; ++k) {
@@ -413,9 +439,20 @@ void ConicSolver::Impl::SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorX
     MulAt(*oz, &ref_tn);
     ref_ex = bx - ref_ex - ref_tn;
     MulA(*ox, &ref_ez);
-    cones.ApplyH(*oz, &ref_tm);
-    ref_ez = bz - ref_ez + ref_tm;
-    const double norm = std::max(InfNorm(ref_ex), InfNorm(ref_ez));
+    double norm_z;
+    if (scaled) {
+      ref_ez = bz - ref_ez;
+      cones.ApplyWinvT(ref_ez, &ref_tm);
+      cones.ApplyW(*oz, &ref_sz);
+      ref_sz += ref_tm;
+      ref_sz.head(m0) = ref_ez.head(m0);
+      norm_z = InfNorm(ref_sz);
+    } else {
+      cones.ApplyH(*oz, &ref_tm);
+      ref_ez = bz - ref_ez + ref_tm;
+      norm_z = InfNorm(ref_ez);
+    }
+    const double norm = std::max(InfNorm(ref_ex), norm_z);
     if (!(norm < previous)) {
       if (k > 0) {
         *ox -= ref_cx;
@@ -425,6 +462,10 @@ void ConicSolver::Impl::SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorX
     }
     if (norm <= target || k == opt.refinement_max_iterations) return;
     previous = norm;
+    if (scaled) {
+      cones.ApplyWt(ref_sz, &ref_ez);
+      ref_ez.head(m0) = ref_sz.head(m0);
+    }
     kkt->Solve(cones, ref_ex, ref_ez, &ref_cx, &ref_cz);
     *ox += ref_cx;
     *oz += ref_cz;
@@ -495,8 +536,17 @@ void ConicSolver::Impl::NewtonStep(double f, double d_kappa) {
   dx = x2 + dtau * x1;
   dz = z2 + dtau * z1;
   cones.ApplyW(dz, &dz_s);
-  ds_s = -t_m - dz_s;
-  cones.ApplyWt(ds_s, &ds);
+  if (method == KktMethod::kNormalEquations) {
+    // Δs from the primal row, Δs = −f r_z + bΔτ − AΔx, so that the error of the solve goes to the
+    // (scaled) complementarity equation W⁻ᵀΔs + WΔz = −λ \ d_s rather than to primal feasibility.
+    MulA(dx, &ds);
+    ds = dtau * bhat - f * rz - ds;
+    ds.head(cones.zero_rows()).setZero();
+    cones.ApplyWinvT(ds, &ds_s);
+  } else {
+    ds_s = -t_m - dz_s;
+    cones.ApplyWt(ds_s, &ds);
+  }
   dkappa = -(d_kappa + kappa * dtau) / tau;
 }
 
@@ -545,9 +595,13 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
       std::fprintf(stderr, "%4d %14.6e %14.6e %10.2e %10.2e %10.2e %10.2e %9.2e\n", iter, pobj,
                    dobj, gap, pres, dres, tau / kappa, alpha);
     }
-    const bool feasible =
-        (m == 0 || pres <= opt.tol_feas * std::max(1.0, norm_b + norm_x + norm_s)) &&
-        dres <= opt.tol_feas * std::max(1.0, norm_c + norm_x + norm_z);
+    // The normal-equations path (SDPs) measures feasibility against the data alone, as the
+    // DIMACS errors do: its iterates may grow large without the residuals having to shrink.
+    const bool data_scaled = method == KktMethod::kNormalEquations;
+    const double pres_scale = data_scaled ? norm_b : norm_b + norm_x + norm_s;
+    const double dres_scale = data_scaled ? norm_c : norm_c + norm_x + norm_z;
+    const bool feasible = (m == 0 || pres <= opt.tol_feas * std::max(1.0, pres_scale)) &&
+                          dres <= opt.tol_feas * std::max(1.0, dres_scale);
     const bool gap_ok =
         gap <= opt.tol_gap_abs ||
         gap <= opt.tol_gap_rel * std::max(1.0, std::min(std::abs(pobj), std::abs(dobj)));
@@ -589,6 +643,10 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
       status = SolveStatus::kNumericalError;
       break;
     }
+    if (elapsed() > opt.time_limit_s) {
+      status = SolveStatus::kTimeLimit;
+      break;
+    }
     // Constant system and the τ-denominator −‖x1 − x/τ‖²_P − ‖W z1‖² − κ/τ.
     rhs_x = -chat;
     SolveKkt(rhs_x, bhat, &x1, &z1);
@@ -603,6 +661,10 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
     cones.LambdaSquared(&d_s);
     NewtonStep(1.0, tau * kappa);
     const double alpha_aff = MaxStep(1.0);
+    if (elapsed() > opt.time_limit_s) {
+      status = SolveStatus::kTimeLimit;
+      break;
+    }
     const double sigma = std::pow(1.0 - alpha_aff, 3);
     ds_aff_s = ds_s;
     dz_aff_s = dz_s;
@@ -783,6 +845,8 @@ const SolveResult& ConicSolver::Solve(const Eigen::VectorXd& x0, const Eigen::Ve
 const SolveResult& ConicSolver::result() const { return impl_->result; }
 
 bool ConicSolver::uses_dense_kkt() const { return impl_->dense; }
+
+KktMethod ConicSolver::kkt_method() const { return impl_->method; }
 
 ConicSolutionDerivative ConicSolver::Derivative(const ConicDerivative& d) {
   Impl& im = *impl_;

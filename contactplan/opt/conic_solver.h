@@ -18,8 +18,14 @@
 // Mehrotra predictor (σ = 0) and corrector (σ = (1 − α_aff)³, second-order term
 // (W⁻ᵀΔs_aff) ∘ (WΔz_aff)) step, and solves each direction from two solves with the quasi-definite
 //
-//   K = [ P    Aᵀ ]    (kkt.h: dense reduced LDLᵀ for small problems, CHOLMOD LDLᵀ with AMD
-//       [ A   −H  ],    otherwise; static + dynamic regularization and iterative refinement).
+//   K = [ P    Aᵀ ]    (kkt.h: dense reduced LDLᵀ for small problems, the normal equations
+//       [ A   −H  ],    M = P + AᵀH⁻¹A for PSD-dominated ones, CHOLMOD LDLᵀ with AMD otherwise;
+//                       static + dynamic regularization and iterative refinement against K).
+//
+// On the normal-equations path, whose H is typically very ill-conditioned near a solution, the
+// direction takes Δs from the linearized primal row (Δs = −f r_z + bΔτ − AΔx) instead of from
+// the complementarity row, iterative refinement measures the z rows of K in the NT-scaled frame
+// (W⁻ᵀ(r_z − AΔx) + WΔz), and feasibility is measured against the data alone (SolverOptions).
 //
 // Data are Ruiz-equilibrated (x = D x̂, s = E⁻¹ ŝ, y = E ŷ / c_s, E constant on each cone) and
 // rotated cones mapped to second-order ones by (t₁, t₂, u) ↦ ((t₁ + t₂)/√2, (t₁ − t₂)/√2, u) before
@@ -67,15 +73,22 @@ enum class SolveStatus {
 const char* ToString(SolveStatus status);
 
 enum class KktMethod {
-  kAuto,    // Dense when n + m ≤ dense_max_dimension, sparse otherwise.
+  // Normal equations when P = 0 and the PSD cones hold at least half of the m rows (SDPA files: a
+  // PSD cone would be a dense p(p+1)/2 block of the sparse matrix, and the dense path would scale
+  // every column of A by W⁻ᵀ); otherwise dense when n + m ≤ dense_max_dimension, sparse beyond.
+  kAuto,
   kDense,   // Reduced dense LDLᵀ (kkt.h, DenseKkt); no heap allocation per iteration.
   kSparse,  // CHOLMOD LDLᵀ of the full KKT matrix (kkt.h, SparseKkt).
+  // Schur complement M = P + Aᵀ H⁻¹ A (n × n, plus zero-cone rows) assembled from the sparse
+  // columns of A, dense LDLᵀ (kkt.h, NormalKkt).
+  kNormalEquations,
 };
 
 struct SolverOptions {
   // Optimality: |p − d| ≤ tol_gap_abs or |p − d| / max(1, min(|p|, |d|)) ≤ tol_gap_rel, and
   // ‖Ax + s − b‖∞ ≤ tol_feas·max(1, ‖b‖∞ + ‖x‖∞ + ‖s‖∞),
-  // ‖Px + Aᵀy + c‖∞ ≤ tol_feas·max(1, ‖c‖∞ + ‖x‖∞ + ‖y‖∞) (original, unequilibrated data).
+  // ‖Px + Aᵀy + c‖∞ ≤ tol_feas·max(1, ‖c‖∞ + ‖x‖∞ + ‖y‖∞) (original, unequilibrated data); on the
+  // normal-equations path (KktMethod) against the data alone, max(1, ‖b‖∞) and max(1, ‖c‖∞).
   double tol_gap_abs = 1e-8;
   double tol_gap_rel = 1e-8;
   double tol_feas = 1e-8;
@@ -84,7 +97,8 @@ struct SolverOptions {
   // (dual).
   double tol_infeas = 1e-8;
   int max_iterations = 100;    // Interior-point iterations before kMaxIterations.
-  double time_limit_s = 60.0;  // Wall time of one Solve before kTimeLimit.
+  double time_limit_s = 60.0;  // Wall time of one Solve before kTimeLimit (checked after the
+                               // factorization and after each step of an iteration).
   int verbosity = 0;           // 0: silent; 1: one line per iteration on stderr.
 
   bool equilibrate = true;                // Ruiz equilibration of [P Aᵀ; A 0] and cost scaling.
@@ -174,6 +188,8 @@ class ConicSolver {
 
   // True when Setup chose (or was told to use) the dense KKT path.
   bool uses_dense_kkt() const;
+  // The KKT path Setup chose (never kAuto).
+  KktMethod kkt_method() const;
 
  private:
   struct Impl;

@@ -2,6 +2,7 @@
 
 #include <cholmod.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -73,6 +74,302 @@ void DenseKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eig
     u_.tail(mi) -= t_.tail(mi);
   }
   cones.ApplyWinv(u_, dz);
+  dz->head(m0_) = rhs_.tail(m0_);
+}
+
+void NormalKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                        const ConeSet& cones) {
+  n_ = static_cast<int>(A.cols());
+  m_ = static_cast<int>(A.rows());
+  m0_ = cones.zero_rows();
+  // Rows of the nonnegative and second-order cones (they precede the PSD rows), by row.
+  int rows_end = m0_ + cones.nonnegative_rows();
+  for (const ConeSet::Block& b : cones.second_order_blocks()) rows_end = b.offset + b.dim;
+  row_ptr_.assign(rows_end - m0_ + 1, 0);
+  for (int k = 0; k < A.nonZeros(); ++k) {
+    const int i = A.innerIndexPtr()[k];
+    if (i >= m0_ && i < rows_end) ++row_ptr_[i - m0_ + 1];
+  }
+  for (size_t i = 1; i < row_ptr_.size(); ++i) row_ptr_[i] += row_ptr_[i - 1];
+  row_col_.assign(row_ptr_.back(), 0);
+  row_val_.assign(row_ptr_.back(), 0);
+  std::vector<int> fill(row_ptr_.begin(), row_ptr_.end() - 1);
+  for (int j = 0; j < n_; ++j) {
+    for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
+      const int i = A.innerIndexPtr()[k];
+      if (i < m0_ || i >= rows_end) continue;
+      row_col_[fill[i - m0_]] = j;
+      row_val_[fill[i - m0_]++] = k;
+    }
+  }
+  // PSD cones: the entries of every column, grouped by cone, columns by decreasing size.
+  psd_.clear();
+  psd_entries_.clear();
+  psd_rows_.clear();
+  int max_side = 0, max_soc = 0;
+  for (const ConeSet::Block& b : cones.second_order_blocks()) max_soc = std::max(max_soc, b.dim);
+  for (const ConeSet::Block& b : cones.psd_blocks()) {
+    const int p = b.side;
+    max_side = std::max(max_side, p);
+    std::vector<int> svec_row(b.dim), svec_col(b.dim);
+    for (int j = 0, k = 0; j < p; ++j) {
+      for (int i = j; i < p; ++i, ++k) {
+        svec_row[k] = i;
+        svec_col[k] = j;
+      }
+    }
+    std::vector<std::vector<Entry>> by_column;
+    std::vector<int> cols;
+    for (int j = 0; j < n_; ++j) {
+      std::vector<Entry> entries;
+      for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
+        const int r = A.innerIndexPtr()[k] - b.offset;
+        if (r >= 0 && r < b.dim) entries.push_back({svec_row[r], svec_col[r], k});
+      }
+      if (entries.empty()) continue;
+      by_column.push_back(std::move(entries));
+      cols.push_back(j);
+    }
+    std::vector<int> order(cols.size());
+    for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+    std::stable_sort(order.begin(), order.end(), [&by_column](int x, int y) {
+      return by_column[x].size() > by_column[y].size();
+    });
+    PsdCone cone;
+    cone.side = p;
+    // Operation counts: F1 ≈ 2 nnz_j p + p² |J| + S_k, F3 ≈ 4 nnz_j S_k, with S_k the entries of
+    // the columns from position k on.
+    std::vector<double> suffix(order.size() + 1, 0.0);
+    for (size_t k = order.size(); k-- > 0;) {
+      suffix[k] = suffix[k + 1] + static_cast<double>(by_column[order[k]].size());
+    }
+    std::vector<char> seen(p, 0);
+    for (size_t k = 0; k < order.size(); ++k) {
+      const std::vector<Entry>& entries = by_column[order[k]];
+      Column column;
+      column.col = cols[order[k]];
+      column.begin = static_cast<int>(psd_entries_.size());
+      psd_entries_.insert(psd_entries_.end(), entries.begin(), entries.end());
+      column.end = static_cast<int>(psd_entries_.size());
+      column.rows_begin = static_cast<int>(psd_rows_.size());
+      for (const Entry& e : entries) {
+        for (int r : {e.a, e.b}) {
+          if (!seen[r]) {
+            seen[r] = 1;
+            psd_rows_.push_back(r);
+          }
+        }
+      }
+      column.rows_end = static_cast<int>(psd_rows_.size());
+      for (int t = column.rows_begin; t < column.rows_end; ++t) seen[psd_rows_[t]] = 0;
+      const double nnz = static_cast<double>(entries.size());
+      const double rows = column.rows_end - column.rows_begin;
+      const double f1 = 2.0 * nnz * p + static_cast<double>(p) * p * rows + suffix[k];
+      const double f3 = 4.0 * nnz * suffix[k];
+      column.dense = f1 < f3;
+      cone.columns.push_back(column);
+    }
+    psd_.push_back(std::move(cone));
+  }
+  scaled_.setZero(static_cast<Eigen::Index>(psd_entries_.size()));
+  const int N = n_ + m0_;
+  L_.setZero(N, N);
+  d_.setZero(N);
+  diag_.setZero(n_);
+  Tj_.setZero(max_side, max_side);
+  Y_.setZero(max_side, max_side);
+  G_.setZero(max_side, max_side);
+  panel_.setZero(N, kLdltBlock);
+  pos_.assign(max_side, 0);
+  g_.setZero(n_);
+  u_.setZero(max_soc);
+  t_.setZero(m_);
+  w_.setZero(m_);
+  rhs_.setZero(N);
+  touched_.assign(n_, 0);
+  touched_list_.assign(n_, 0);
+}
+
+void NormalKkt::AddPsdCone(int c, const PsdCone& cone, const double* values, const ConeSet& cones) {
+  const int p = cone.side;
+  const Eigen::MatrixXd& T = cones.PsdHinvFactor(c);
+  const double sqrt2 = std::sqrt(2.0), inv_sqrt2 = 1.0 / sqrt2;
+  // Entry values times κ (1/√2 on the diagonal, 1 off it).
+  for (const Column& col : cone.columns) {
+    for (int k = col.begin; k < col.end; ++k) {
+      const Entry& e = psd_entries_[k];
+      scaled_[k] = e.a == e.b ? values[e.value] * inv_sqrt2 : values[e.value];
+    }
+  }
+  const int count = static_cast<int>(cone.columns.size());
+  for (int q = 0; q < count; ++q) {
+    const Column& cj = cone.columns[q];
+    const int j = cj.col;
+    if (cj.dense) {
+      // G_j = T F_j T = T_J (F_j T)_J over the rows J of F_j.
+      const int rows = cj.rows_end - cj.rows_begin;
+      for (int t = 0; t < rows; ++t) {
+        const int r = psd_rows_[cj.rows_begin + t];
+        pos_[r] = t;
+        Tj_.col(t).head(p) = T.col(r);
+      }
+      auto Y = Y_.topLeftCorner(rows, p);
+      Y.setZero();
+      for (int k = cj.begin; k < cj.end; ++k) {
+        const Entry& e = psd_entries_[k];
+        const double v = values[e.value];
+        if (e.a == e.b) {
+          Y.row(pos_[e.a]) += v * T.col(e.a).transpose();
+        } else {
+          Y.row(pos_[e.a]) += (v * inv_sqrt2) * T.col(e.b).transpose();
+          Y.row(pos_[e.b]) += (v * inv_sqrt2) * T.col(e.a).transpose();
+        }
+      }
+      auto G = G_.topLeftCorner(p, p);
+      G.noalias() = Tj_.topLeftCorner(p, rows) * Y;
+      for (int r = q; r < count; ++r) {
+        const Column& ci = cone.columns[r];
+        double sum = 0.0;
+        for (int k = ci.begin; k < ci.end; ++k) {
+          const Entry& e = psd_entries_[k];
+          sum += scaled_[k] * G(e.a, e.b);
+        }
+        L_(std::max(ci.col, j), std::min(ci.col, j)) += sqrt2 * sum;
+      }
+    } else {
+      for (int r = q; r < count; ++r) {
+        const Column& ci = cone.columns[r];
+        double sum = 0.0;
+        for (int k = ci.begin; k < ci.end; ++k) {
+          const Entry& e = psd_entries_[k];
+          double inner = 0.0;
+          for (int l = cj.begin; l < cj.end; ++l) {
+            const Entry& f = psd_entries_[l];
+            inner += scaled_[l] * (T(e.a, f.a) * T(e.b, f.b) + T(e.a, f.b) * T(e.b, f.a));
+          }
+          sum += scaled_[k] * inner;
+        }
+        L_(std::max(ci.col, j), std::min(ci.col, j)) += sum;
+      }
+    }
+  }
+}
+
+bool NormalKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                       const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
+                       const KktRegularization& reg) {
+  A_ = &A;
+  const double* values = A.valuePtr();
+  L_.triangularView<Eigen::Lower>().setZero();
+  for (int j = 0; j < n_; ++j) {
+    for (int k = P.outerIndexPtr()[j]; k < P.outerIndexPtr()[j + 1]; ++k) {
+      L_(j, P.innerIndexPtr()[k]) += P.valuePtr()[k];
+    }
+  }
+  // R₊ rows: a_iᵀ a_i / h_i (row entries by increasing column, so col[k1] ≥ col[k2]).
+  const int nonnegative_end = m0_ + cones.nonnegative_rows();
+  for (int i = m0_; i < nonnegative_end; ++i) {
+    const double inv_h = 1.0 / cones.NonnegativeH(i);
+    for (int k1 = row_ptr_[i - m0_]; k1 < row_ptr_[i - m0_ + 1]; ++k1) {
+      const double v1 = inv_h * values[row_val_[k1]];
+      for (int k2 = row_ptr_[i - m0_]; k2 <= k1; ++k2) {
+        L_(row_col_[k1], row_col_[k2]) += v1 * values[row_val_[k2]];
+      }
+    }
+  }
+  // Q cones: η⁻² (2 g gᵀ − A_kᵀ J A_k), g = A_kᵀ u.
+  const auto& soc = cones.second_order_blocks();
+  for (size_t c = 0; c < soc.size(); ++c) {
+    const ConeSet::Block& b = soc[c];
+    const double scale = cones.SecondOrderHinv(static_cast<int>(c), u_.data());
+    int touched = 0;
+    for (int i = b.offset; i < b.offset + b.dim; ++i) {
+      const double sign = i == b.offset ? -scale : scale;
+      for (int k1 = row_ptr_[i - m0_]; k1 < row_ptr_[i - m0_ + 1]; ++k1) {
+        const int col = row_col_[k1];
+        const double v1 = values[row_val_[k1]];
+        if (!touched_[col]) {
+          touched_[col] = 1;
+          touched_list_[touched++] = col;
+          g_[col] = 0.0;
+        }
+        g_[col] += u_[i - b.offset] * v1;
+        for (int k2 = row_ptr_[i - m0_]; k2 <= k1; ++k2) {
+          L_(col, row_col_[k2]) += sign * v1 * values[row_val_[k2]];
+        }
+      }
+    }
+    for (int t1 = 0; t1 < touched; ++t1) {
+      const int c1 = touched_list_[t1];
+      const double v1 = 2.0 * scale * g_[c1];
+      for (int t2 = 0; t2 < touched; ++t2) {
+        const int c2 = touched_list_[t2];
+        if (c2 <= c1) L_(c1, c2) += v1 * g_[c2];
+      }
+    }
+    for (int t = 0; t < touched; ++t) touched_[touched_list_[t]] = 0;
+  }
+  const auto& psd = cones.psd_blocks();
+  for (size_t c = 0; c < psd.size(); ++c) AddPsdCone(static_cast<int>(c), psd_[c], values, cones);
+  L_.diagonal().head(n_).array() += reg.static_delta;
+  if (m0_ > 0) {
+    L_.bottomRightCorner(m0_, m0_).diagonal().setConstant(-reg.static_delta);
+    for (int j = 0; j < n_; ++j) {
+      for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
+        const int i = A.innerIndexPtr()[k];
+        if (i < m0_) L_(n_ + i, j) = values[k];
+      }
+    }
+  }
+  return FactorLdlt(reg);
+}
+
+bool NormalKkt::FactorLdlt(const KktRegularization& reg) {
+  // Right-looking blocked LDLᵀ of the lower triangle: each panel of kLdltBlock columns is factored
+  // column by column, then the trailing matrix is updated, A₂₂ ← A₂₂ − L₂₁ D₁ L₂₁ᵀ.
+  const int N = n_ + m0_;
+  diag_ = L_.diagonal().head(n_);
+  for (int k0 = 0; k0 < N; k0 += kLdltBlock) {
+    const int kb = std::min(kLdltBlock, N - k0);
+    for (int j = k0; j < k0 + kb; ++j) {
+      double dj = L_(j, j);
+      if (!std::isfinite(dj)) return false;
+      if (j < n_) {
+        if (!(dj > std::max(reg.dynamic_eps, kRelativePivot * diag_[j]))) dj = kHugePivot;
+      } else if (-dj < reg.dynamic_eps) {
+        dj = -reg.dynamic_delta;
+      }
+      d_[j] = dj;
+      for (int k = j + 1; k < k0 + kb; ++k) {
+        const double f = L_(k, j) / dj;
+        L_.col(k).tail(N - k) -= f * L_.col(j).tail(N - k);
+      }
+      L_.col(j).tail(N - j - 1) /= dj;
+    }
+    const int rest = N - k0 - kb;
+    if (rest == 0) continue;
+    auto L21 = L_.block(k0 + kb, k0, rest, kb);
+    auto W = panel_.topLeftCorner(rest, kb);
+    W.noalias() = L21 * d_.segment(k0, kb).asDiagonal();
+    L_.bottomRightCorner(rest, rest).triangularView<Eigen::Lower>() -= W * L21.transpose();
+  }
+  return true;
+}
+
+void NormalKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eigen::VectorXd& r_z,
+                      Eigen::VectorXd* dx, Eigen::VectorXd* dz) {
+  // [M A_0ᵀ; A_0 −δI] [Δx; Δz_0] = [r_x + A_Iᵀ H⁻¹ r_z,I; r_z,0], Δz_I = H⁻¹ (A_I Δx − r_z,I).
+  cones.ApplyHinv(r_z, &w_);
+  rhs_.head(n_) = r_x;
+  rhs_.head(n_).noalias() += A_->transpose() * w_;
+  rhs_.tail(m0_) = r_z.head(m0_);
+  L_.triangularView<Eigen::UnitLower>().solveInPlace(rhs_);
+  rhs_.array() /= d_.array();
+  L_.triangularView<Eigen::UnitLower>().transpose().solveInPlace(rhs_);
+  *dx = rhs_.head(n_);
+  t_.noalias() = (*A_) * (*dx);
+  t_ -= r_z;
+  cones.ApplyHinv(t_, dz);
   dz->head(m0_) = rhs_.tail(m0_);
 }
 

@@ -24,6 +24,31 @@
 // symbolic analysis is done once per sparsity pattern and reused by every numeric factorization.
 // CHOLMOD's `dbound` bounds |d| from below (dynamic regularization) and a pivot of the wrong
 // inertia makes Factor fail, so the caller can raise δ.
+//
+// NormalKkt (problems dominated by PSD cones, e.g. SDPA files, where a PSD cone of side p would
+// be a dense p(p+1)/2 block in the sparse matrix): the same elimination as DenseKkt, but the Schur
+// complement (normal equations) matrix
+//
+//   M = P + δI + A_Iᵀ H_I⁻¹ A_I = P + δI + Σ_cones A_kᵀ H_k⁻¹ A_k          (n × n, dense)
+//
+// is assembled cone by cone from the sparse columns of A, without forming G:
+//   R₊ row i:   a_iᵀ a_i / h_i (a_i: row i of A);
+//   Q cone:     H⁻¹ = η⁻² (2 u uᵀ − J), u = J w̄:  A_kᵀ H⁻¹ A_k = η⁻² (2 g gᵀ − A_kᵀ J A_k), g =
+//   A_kᵀ u; S₊ cone:    H⁻¹(X) = T X T with T = (R Rᵀ)⁻¹, so with F_j = smat(column j of A on the
+//   cone),
+//               M_ij += ⟨F_i, T F_j T⟩, exploiting the sparsity of the F_j as Fujisawa, Kojima and
+//               Nakata (1997): the columns are taken by decreasing number of nonzeros; for a dense
+//               column j, G_j = T F_j T is formed densely (as T_J (F_j T)_J over the rows J of F_j,
+//               "F1") and M_ij = svec(F_i)ᵀ svec(G_j) read at the entries of each sparser F_i; for
+//               a sparse column j the sum runs over pairs of entries ("F3"),
+//                 M_ij = Σ_{(a,b) ∈ F_i} Σ_{(c,d) ∈ F_j} f_ab g_cd κ_ab κ_cd (T_ac T_bd + T_ad
+//                 T_bc),
+//               f, g the svec values, κ = 1/√2 on diagonal entries and 1 off it; whichever costs
+//               fewer operations (counted from the pattern at Analyze).
+// With zero-cone rows the reduced matrix is [M A_0ᵀ; A_0 −δI]. It is factored by a blocked
+// right-looking LDLᵀ without pivoting (first block pivots positive, second negative; dynamic
+// regularization of tiny or wrong-sign pivots as in DenseKkt). All work matrices are allocated at
+// Analyze.
 #pragma once
 
 #include <Eigen/Core>
@@ -72,6 +97,60 @@ class DenseKkt final : public KktSolver {
   Eigen::MatrixXd L_;  // Reduced matrix, overwritten by its unit lower factor (strict part) and D.
   Eigen::VectorXd d_;  // D.
   Eigen::VectorXd t_, u_, rhs_;
+};
+
+class NormalKkt final : public KktSolver {
+ public:
+  void Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+               const ConeSet& cones) override;
+  bool Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+              const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
+              const KktRegularization& reg) override;
+  // Uses the A given to the last Factor (which must outlive the solves).
+  void Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eigen::VectorXd& r_z,
+             Eigen::VectorXd* dx, Eigen::VectorXd* dz) override;
+
+ private:
+  struct Entry {
+    int a, b;   // Matrix position in the cone, a ≥ b.
+    int value;  // Index into A's values.
+  };
+  struct Column {
+    int col;                   // Column j of A.
+    int begin, end;            // Its entries in psd_entries_.
+    int rows_begin, rows_end;  // The distinct matrix rows of F_j in psd_rows_.
+    bool dense;                // F1 (G_j formed) rather than F3.
+  };
+  struct PsdCone {
+    int side;
+    std::vector<Column> columns;  // By decreasing number of entries.
+  };
+  void AddPsdCone(int c, const PsdCone& cone, const double* values, const ConeSet& cones);
+  bool FactorLdlt(const KktRegularization& reg);
+
+  int n_ = 0, m_ = 0, m0_ = 0;
+  const Eigen::SparseMatrix<double>* A_ = nullptr;
+  std::vector<PsdCone> psd_;
+  std::vector<Entry> psd_entries_;
+  std::vector<int> psd_rows_;
+  Eigen::VectorXd scaled_;  // Per entry of psd_entries_: f κ (F3) at the current values.
+  // Rows of A on the nonnegative and second-order rows: (column, value index), by row.
+  std::vector<int> row_ptr_, row_col_, row_val_;
+  Eigen::MatrixXd L_;     // Reduced matrix, overwritten by its unit lower factor (strict part).
+  Eigen::VectorXd d_;     // D.
+  Eigen::VectorXd diag_;  // The diagonal of M before factorization.
+  static constexpr int kLdltBlock = 64;
+  // A pivot d_j ≤ max(dynamic_eps, kRelativePivot·M_jj) (relative to its own diagonal, since the
+  // diagonal of M spans many orders of magnitude near a solution) means that column j of M is
+  // numerically dependent on the previous ones; it is replaced by kHugePivot, which sets that
+  // component of the solution to 0 (the rest is left to iterative refinement).
+  static constexpr double kRelativePivot = 1e-13;
+  static constexpr double kHugePivot = 1e100;
+  Eigen::MatrixXd Tj_, Y_, G_, panel_;  // F1 work (T_J, (F_j T)_J, G_j); LDLᵀ panel L₂₁ D₁.
+  std::vector<int> pos_;                // Matrix row → its position in J.
+  std::vector<char> touched_;           // Q cones: columns of A_k, as flags and as a list.
+  std::vector<int> touched_list_;
+  Eigen::VectorXd g_, u_, t_, w_, rhs_;  // Work vectors.
 };
 
 class SparseKkt final : public KktSolver {

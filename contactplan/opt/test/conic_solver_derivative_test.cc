@@ -78,9 +78,17 @@ ConicProblem MixedProblem(unsigned seed) {
 class ConicDerivativeBothPaths : public ::testing::TestWithParam<KktMethod> {};
 
 INSTANTIATE_TEST_SUITE_P(Kkt, ConicDerivativeBothPaths,
-                         ::testing::Values(KktMethod::kDense, KktMethod::kSparse),
+                         ::testing::Values(KktMethod::kDense, KktMethod::kSparse,
+                                           KktMethod::kNormalEquations),
                          [](const auto& info) {
-                           return info.param == KktMethod::kDense ? "Dense" : "Sparse";
+                           switch (info.param) {
+                             case KktMethod::kDense:
+                               return "Dense";
+                             case KktMethod::kSparse:
+                               return "Sparse";
+                             default:
+                               return "NormalEquations";
+                           }
                          });
 
 TEST_P(ConicDerivativeBothPaths, ForwardMatchesCentralFiniteDifferences) {

@@ -28,9 +28,17 @@ SolverOptions WithKkt(KktMethod method) {
 class ConicSolverBothPaths : public ::testing::TestWithParam<KktMethod> {};
 
 INSTANTIATE_TEST_SUITE_P(Kkt, ConicSolverBothPaths,
-                         ::testing::Values(KktMethod::kDense, KktMethod::kSparse),
+                         ::testing::Values(KktMethod::kDense, KktMethod::kSparse,
+                                           KktMethod::kNormalEquations),
                          [](const auto& info) {
-                           return info.param == KktMethod::kDense ? "Dense" : "Sparse";
+                           switch (info.param) {
+                             case KktMethod::kDense:
+                               return "Dense";
+                             case KktMethod::kSparse:
+                               return "Sparse";
+                             default:
+                               return "NormalEquations";
+                           }
                          });
 
 // max x1 + x2 s.t. x1 + 2x2 ≤ 4, 3x1 + x2 ≤ 6, x ≥ 0: optimum at (8/5, 6/5), value 14/5.

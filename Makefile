@@ -6,6 +6,7 @@ JOBS ?= $(shell nproc)
 WERROR ?= $(or $(CONTACTPLAN_WERROR),OFF)
 CLI := $(BUILD_DIR)/apps/contactplan
 FUZZ_SECONDS ?= 600
+CTEST_FLAGS ?=
 
 .PHONY: setup configure build test demo bench format tidy asan fuzz clean
 
@@ -19,7 +20,7 @@ build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
 test: build
-	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) --timeout 600 $(CTEST_FLAGS)
 
 # The main job on the default task: MPC on the planar hand, validated in MuJoCo, with the playback
 # page and plots. Exit 1 (MuJoCo did not reach the goal) still leaves a result to look at; exit 2

@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "contactplan/io/error.h"
 
@@ -16,8 +17,10 @@ struct NewtonBuffers {
   Eigen::VectorXd x, g, dx, Qx, Qdx;
   Eigen::VectorXd u, u_trial, Adx, grad_u;  // u = A x + e and ∇_u Σ ψ_i (m).
   Eigen::MatrixXd H;                        // ∇²F, lower triangle (n × n).
-  Eigen::MatrixXd HA;                       // blockdiag(∇²ψ_i) A (m × n).
   Eigen::MatrixXd hess_u;                   // ∇²ψ_i side by side (r × m).
+  // One contact's rows of A restricted to their nonzero columns (r × k, k ≤ n) and those columns.
+  Eigen::MatrixXd A_i;
+  std::vector<int> support;
   Eigen::LLT<Eigen::MatrixXd> llt;
 
   void Resize(int n, int m, int r) {
@@ -31,8 +34,9 @@ struct NewtonBuffers {
     Adx.resize(m);
     grad_u.resize(m);
     H.resize(n, n);
-    HA.resize(m, n);
     hess_u.resize(r, m);
+    A_i.resize(r, n);
+    support.resize(n);
     // Sizes the factor's storage by factoring I (assigning a fresh LLT would copy its
     // uninitialized status, which UBSan rejects).
     llt.compute(Eigen::MatrixXd::Identity(n, n));
@@ -198,13 +202,17 @@ double StartBarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
 }
 
 // Evaluates F(b->x), ∇F into b->g and the lower triangle of ∇²F into b->H, with u, ∇ψ_i and ∇²ψ_i.
-// b->x must be strictly feasible.
+// b->x must be strictly feasible. The Hessian κQ + Σ_i A_iᵀ ∇²ψ_i A_i is accumulated contact by
+// contact on the columns where A_i (contact i's rows of A) is nonzero: a contact Jacobian touches
+// only the degrees of freedom of the two bodies' kinematic chains.
 template <int D>
 double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
   using Barrier = ContactBarrier<D>;
   constexpr int R = Barrier::kRows;
+  const int n = static_cast<int>(b->x.size());
   b->u.noalias() = terms.A * b->x;
   b->u += terms.e;
+  b->H.template triangularView<Eigen::Lower>() = terms.kappa * terms.Q;
   double value = 0.0;
   for (int i = 0; i < terms.mu.size(); ++i) {
     typename Barrier::Vec grad;
@@ -213,17 +221,27 @@ double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
                                   &hess);
     b->grad_u.template segment<R>(R * i) = grad;
     b->hess_u.template middleCols<R>(R * i) = hess;
-    b->HA.template middleRows<R>(R * i).noalias() = hess * terms.A.template middleRows<R>(R * i);
+    int k = 0;
+    for (int j = 0; j < n; ++j) {
+      const auto column = terms.A.template block<R, 1>(R * i, j);
+      if (column.isZero(0.0)) continue;
+      b->A_i.template block<R, 1>(0, k) = column;
+      b->support[static_cast<size_t>(k++)] = j;
+    }
+    // Lower triangle: support is increasing, so row support[c] ≥ column support[a] for c ≥ a.
+    for (int a = 0; a < k; ++a) {
+      const typename Barrier::Vec hess_a = hess * b->A_i.template block<R, 1>(0, a);
+      const int column = b->support[static_cast<size_t>(a)];
+      for (int c = a; c < k; ++c) {
+        b->H(b->support[static_cast<size_t>(c)], column) +=
+            b->A_i.template block<R, 1>(0, c).dot(hess_a);
+      }
+    }
   }
   b->Qx.noalias() = terms.Q * b->x;
   value += terms.kappa * (0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x));
   b->g = terms.kappa * (b->Qx - terms.tau);
   b->g.noalias() += terms.A.transpose() * b->grad_u;
-  b->H.template triangularView<Eigen::Lower>() = terms.kappa * terms.Q;
-  // Eigen's triangular product reads a coefficient of its (empty) operands when there are no
-  // contacts.
-  if (terms.A.rows() > 0)
-    b->H.template triangularView<Eigen::Lower>() += terms.A.transpose() * b->HA;
   return value;
 }
 

@@ -1,7 +1,15 @@
 # Allegro-class hand turns a ball (r 0.06 m) in the palm by 30 degrees about world z (contactplan
 # benchmark task, after the published CQDC Allegro system: Kp 100 per joint, g = -10, detection
 # tolerance 0.025 m, mass scale 5). The palm faces up; the ball rests on it and the four fingertips
-# start 3 to 5 mm from the ball.
+# start 0.2 mm from it (ffj1, mfj1, rfj1 and thj0 closed until the tip's signed distance is 0.2 mm;
+# nothing presses, so the start is at rest), close to the published Allegro start with the fingers
+# in contact. From the earlier 3 to 5 mm gaps the smoothed models promised motion through "force at
+# a distance" that the exact step does not deliver, and MPC made no progress at all.
+#
+# The task's step is exact (the planners' rollouts and the CQDC plant; the smoothed step at kappa
+# 100 pushes the resting ball off the palm under hold-still inputs); the motion-set models are
+# smoothed with kappa annealed geometrically 200 -> 6000 within each MPC solve, the published
+# iterative-MPC schedule (REFERENCES.md §1), over 6 trust-region iterations per step.
 name: allegro_hand_ball
 model: ../models/allegro_hand_ball.xml
 robot:
@@ -14,16 +22,16 @@ contact:
   robot_environment: false
 sim:
   h: 0.1
-  mode: smoothed
+  mode: exact
   cone: icecream
   kappa: 100
   mass_scale: 5
   gravity: [0, 0, -10]
 start:
-  q_r: [0, 0.7, 1.3, 1.0,
-        0, 0.7, 1.2, 0.6,
-        0, 0.7, 1.3, 1.0,
-        0.28, 0.688, 0.957, 1.249]
+  q_r: [0, 0.76019, 1.3, 1.0,
+        0, 0.7306, 1.2, 0.6,
+        0, 0.76019, 1.3, 1.0,
+        0.34536, 0.688, 0.957, 1.249]
   objects:
     ball: [-0.05, 0, 0.0711, 1, 0, 0, 0]
 goal:
@@ -31,5 +39,8 @@ goal:
   position: [-0.05, 0, 0.0711]
   quaternion: [0.9659258262890683, 0, 0, 0.25881904510252074]   # 30 degrees about z
   tolerance: {position_m: 0.02, orientation_deg: 5}
-planner: {}
+planner:
+  kappa_start: 200
+  kappa_end: 6000
+  iterations_per_step: 6
 seed: 0

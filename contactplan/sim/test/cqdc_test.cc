@@ -256,7 +256,7 @@ TEST(CqdcInput, WrongLengthsAndNonFiniteValuesAreInputErrors) {
 
 // A capped Newton solve reports its status instead of returning a silent wrong step.
 TEST(CqdcStatus, IterationCapIsReportedNotHidden) {
-  const auto model = LoadTask("allegro_hand_ball");
+  const auto model = LoadTask("allegro_hand_ball", {"sim.mode=smoothed"});
   CqdcOptions options = CqdcOptions::FromTask(model->task());
   options.barrier.max_newton_iterations = 1;
   options.barrier.continuation = ContinuationMode::kNever;

@@ -1,5 +1,6 @@
-// MPC on the CQDC plant reaches easy goals on the planar scenes; an unreachable goal ends with a
-// status and the achieved error, within the step cap.
+// MPC on the CQDC plant reaches easy goals on the planar scenes and, with the task's planner
+// options, on the Allegro hand; an unreachable goal ends with a status and the achieved error,
+// within the step cap.
 #include "contactplan/plan/local/mpc.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "contactplan/plan/local/planner_options.h"
 #include "contactplan/plan/local/test/plan_test_util.h"
 
 namespace contactplan::plan {
@@ -18,6 +20,7 @@ struct EasyGoal {
   std::vector<std::string> overrides;
   int horizon;
   int steps;
+  bool task_options = false;  // The task's planner section instead of the defaults below.
 };
 
 void PrintTo(const EasyGoal& goal, std::ostream* out) { *out << goal.task; }
@@ -28,10 +31,14 @@ TEST_P(MpcOnCqdc, ReachesAnEasyGoal) {
   const EasyGoal& param = GetParam();
   const auto model = LoadTask(param.task, param.overrides);
   MpcOptions options;
+  if (param.task_options) {
+    options = ParsePlannerOptions(model->task()).mpc;
+  } else {
+    options.trajopt.max_iterations = 3;
+  }
   options.plant = PlantKind::kCqdc;
   options.max_steps = param.steps;
   options.trajopt.horizon = param.horizon;
-  options.trajopt.max_iterations = 3;
   MpcController controller(model, options);
   const ObjectGoal& goal = controller.goal();
   const PoseError start = goal.Error(model->q_start());
@@ -46,7 +53,13 @@ TEST_P(MpcOnCqdc, ReachesAnEasyGoal) {
 INSTANTIATE_TEST_SUITE_P(
     Scenes, MpcOnCqdc,
     ::testing::Values(EasyGoal{"planar_pusher_box", {"goal.position=[0.05, 0]"}, 6, 20},
-                      EasyGoal{"planar_hand_ball", {"goal.yaw=0.2"}, 6, 20}),
+                      EasyGoal{"planar_hand_ball", {"goal.yaw=0.2"}, 6, 20},
+                      // 10 degrees about world z (the task's goal is 30).
+                      EasyGoal{"allegro_hand_ball",
+                               {"goal.quaternion=[0.9961946980917455, 0, 0, 0.08715574274765817]"},
+                               10,
+                               20,
+                               true}),
     [](const auto& info) { return info.param.task; });
 
 TEST(Mpc, UnreachableGoalEndsWithStatusAndError) {

@@ -80,6 +80,26 @@ TEST(Trajopt, KappaAnnealingFollowsTheGeometricSchedule) {
   }
 }
 
+// The rollouts (the true cost) follow the task's step: in exact mode, the exact SOCP step, while
+// the motion-set models are smoothed.
+TEST(Trajopt, RolloutsFollowTheTasksExactStep) {
+  const auto model = LoadTask("planar_pusher_box", {"sim.mode=exact", "sim.kappa=100"});
+  TrajoptOptions options;
+  options.horizon = 3;
+  TrajectoryOptimizer optimizer(model, options);
+  EXPECT_EQ(optimizer.simulator()->options().mode, model::StepMode::kExact);
+  sim::CqdcSimulator exact(model, sim::CqdcOptions::FromTask(model->task()));
+  Eigen::VectorXd u = model->u_start();
+  u.array() += 0.02;
+  model->ClampCommand(u);
+  const sim::RolloutResult rollout = optimizer.Rollout(model->q_start(), {u});
+  ASSERT_EQ(rollout.status, sim::StepStatus::kSolved);
+  const Eigen::VectorXd expected = exact.Step(model->q_start(), rollout.u[0]).q_next;
+  EXPECT_LT((rollout.q[1] - expected).norm(), 1e-9);
+  // The box moved: the command pushes it, so the comparison is not between two resting states.
+  EXPECT_GT((rollout.q[1] - model->q_start()).head(3).norm(), 1e-3);
+}
+
 TEST(Trajopt, IterationAndTimeCapsEndWithAStatus) {
   const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0.3]"});
   TrajoptOptions options;

@@ -1,6 +1,6 @@
-// MPC on the CQDC plant reaches easy goals on the planar scenes and, with the task's planner
-// options, on the Allegro hand; an unreachable goal ends with a status and the achieved error,
-// within the step cap.
+// MPC on the CQDC plant reaches an easy goal on every scene (the Allegro hand with the task's
+// planner options); an unreachable goal ends with a status and the achieved error, within the step
+// cap.
 #include "contactplan/plan/local/mpc.h"
 
 #include <gtest/gtest.h>
@@ -59,7 +59,22 @@ INSTANTIATE_TEST_SUITE_P(
                                {"goal.quaternion=[0.9961946980917455, 0, 0, 0.08715574274765817]"},
                                10,
                                20,
-                               true}),
+                               true},
+                      // A 2 cm push of the box along x with the iiwa's tool.
+                      EasyGoal{"iiwa_box", {"goal.position=[0.62, 0, 0.05]"}, 6, 20},
+                      // The cylinder turned by 0.1 rad between the two arms.
+                      EasyGoal{"iiwa_bimanual_planar", {"goal.yaw=0.1"}, 6, 20},
+                      // The GCS scenes, with the pusher started at the slider's −x face.
+                      EasyGoal{"planar_pusher_sugar_box",
+                               {"start.objects.sugar_box=[0, 0, 0]", "start.q_r=[-0.073, 0]",
+                                "goal.position=[0.05, 0]", "goal.yaw=0"},
+                               6,
+                               20},
+                      EasyGoal{"planar_pusher_tee",
+                               {"start.objects.tee=[0, 0, 0]", "start.q_r=[-0.045, 0]",
+                                "goal.position=[0.03, 0]", "goal.yaw=0"},
+                               6,
+                               20}),
     [](const auto& info) { return info.param.task; });
 
 TEST(Mpc, UnreachableGoalEndsWithStatusAndError) {

@@ -51,8 +51,12 @@ RandomizedResult RandomizedSmoother::Smooth(const Eigen::VectorXd& q, const Eige
         "the zeroth-order fit needs more than n_r + 1 = " + std::to_string(nr + 1) + " samples");
   }
   std::vector<Sample> samples(static_cast<size_t>(options.samples));
-  tbb::task_arena arena(options.threads > 0 ? options.threads : tbb::task_arena::automatic);
-  arena.execute([&]() {
+  if (!arena_ || arena_threads_ != options.threads) {
+    const int concurrency = options.threads > 0 ? options.threads : tbb::task_arena::automatic;
+    arena_ = std::make_unique<tbb::task_arena>(concurrency);
+    arena_threads_ = options.threads;
+  }
+  arena_->execute([&]() {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, samples.size()),
                       [&](const tbb::blocked_range<size_t>& range) {
                         std::unique_ptr<CqdcSimulator>& simulator = simulators_.local();

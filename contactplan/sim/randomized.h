@@ -17,6 +17,7 @@
 #pragma once
 
 #include <tbb/enumerable_thread_specific.h>
+#include <tbb/task_arena.h>
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -60,6 +61,10 @@ class RandomizedSmoother {
   std::shared_ptr<const contact::ContactQuery> query_;
   CqdcOptions options_;
   tbb::enumerable_thread_specific<std::unique_ptr<CqdcSimulator>> simulators_;
+  // The arena of the last thread count asked for, kept across calls (starting one per call costs
+  // as much as tens of samples on the small scenes).
+  std::unique_ptr<tbb::task_arena> arena_;
+  int arena_threads_ = -1;
 };
 
 }  // namespace contactplan::sim

@@ -70,8 +70,11 @@ RandomizedResult RandomizedSmoother::Smooth(const Eigen::VectorXd& q, const Eige
                           sample.w.resize(nr);
                           for (int i = 0; i < nr; ++i) sample.w[i] = normal(generator);
                           const StepResult& step = simulator->Step(q, u + sample.w, first_order);
-                          sample.ok = step.status == StepStatus::kSolved &&
-                                      (!first_order || step.has_derivatives);
+                          sample.ok =
+                              step.status == StepStatus::kSolved &&
+                              (!first_order || step.has_derivatives) && step.q_next.allFinite() &&
+                              step.lambda.allFinite() &&
+                              (!first_order || (step.B.allFinite() && step.dlambda_du.allFinite()));
                           if (!sample.ok) continue;
                           sample.q_next = step.q_next;
                           sample.lambda = step.lambda;

@@ -42,7 +42,8 @@ struct RandomizedResult {
   Eigen::MatrixXd B;           // B_ρ (n_q × n_r).
   Eigen::VectorXd lambda;      // λ_ρ.
   Eigen::MatrixXd dlambda_du;  // ∂λ_ρ/∂u.
-  int used_samples = 0;        // Samples whose step solved (with derivatives, for first order).
+  int used_samples = 0;  // Samples whose step solved with finite outputs (and derivatives, for
+                         // first order).
   int failed_samples = 0;
 };
 

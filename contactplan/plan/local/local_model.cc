@@ -57,6 +57,17 @@ bool LocalModel::InMotionSet(const Eigen::VectorXd& du, double epsilon, double t
   return !cone_constraints || ConeMargin(du) >= -tolerance;
 }
 
+namespace {
+
+// Every number the subproblem reads from the model is finite (a degenerate derivative solve can
+// return NaN; the model is then invalid, not a subproblem full of NaN).
+bool Finite(const LocalModel& local) {
+  return local.A.allFinite() && local.B.allFinite() && local.B_lambda.allFinite() &&
+         local.f_bar.allFinite() && local.lambda_bar.allFinite();
+}
+
+}  // namespace
+
 LocalModelBuilder::LocalModelBuilder(std::shared_ptr<const model::Model> model,
                                      const LocalModelOptions& options)
     : model_(std::move(model)),
@@ -107,6 +118,10 @@ LocalModel LocalModelBuilder::Build(const Eigen::VectorXd& q_bar, const Eigen::V
     local.B = step.B;
     local.B_lambda = step.dlambda_du;
   }
+  if (local.valid && !Finite(local)) {
+    local.valid = false;
+    local.status = "non_finite_derivatives";
+  }
   if (!local.valid || options_.kind != LocalModelKind::kRandomized) return local;
 
   const sim::RandomizedResult smoothed = randomized_->Smooth(q_bar, u_bar, options_.randomized);
@@ -119,6 +134,10 @@ LocalModel LocalModelBuilder::Build(const Eigen::VectorXd& q_bar, const Eigen::V
   local.B = smoothed.B;
   local.lambda_bar = smoothed.lambda;
   local.B_lambda = smoothed.dlambda_du;
+  if (!Finite(local)) {
+    local.valid = false;
+    local.status = "non_finite_derivatives";
+  }
   return local;
 }
 

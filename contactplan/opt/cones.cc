@@ -224,8 +224,13 @@ bool ConeSet::SetNtScaling(const Svd& svd, const Eigen::MatrixXd& Ls, const Eige
   sc->R = sc->R * inv_sqrt.asDiagonal();
   sc->Rinv.noalias() = svd.matrixU().transpose() * Lz.transpose();
   sc->Rinv = inv_sqrt.asDiagonal() * sc->Rinv;
-  sc->Q.noalias() = sc->R * sc->R.transpose();
-  sc->T.noalias() = sc->Rinv.transpose() * sc->Rinv;
+  // Q and T are symmetric: one triangle by a rank update, then mirrored.
+  sc->Q.setZero(sc->R.rows(), sc->R.rows());
+  sc->Q.selfadjointView<Eigen::Lower>().rankUpdate(sc->R);
+  sc->Q.triangularView<Eigen::StrictlyUpper>() = sc->Q.transpose();
+  sc->T.setZero(sc->R.rows(), sc->R.rows());
+  sc->T.selfadjointView<Eigen::Lower>().rankUpdate(sc->Rinv.transpose());
+  sc->T.triangularView<Eigen::StrictlyUpper>() = sc->T.transpose();
   return true;
 }
 

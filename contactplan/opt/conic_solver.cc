@@ -20,6 +20,18 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kSqrtEps = 1.4901161193847656e-08;
+// The infeasible method gives up (for the embedding) when its iterate has grown by this factor.
+constexpr double kDivergence = 1e12;
+// Each correction of the infeasible method's direction: conjugate-gradient iterations and the
+// residual reduction that ends them early.
+constexpr int kPcgIterations = 40;
+constexpr double kPcgReduction = 1e-6;
+// DualCleanUp runs while ‖Aᵀz + c‖∞ exceeds this fraction of the feasibility tolerance; the
+// direction's dual row is refined to this fraction of the level that could matter (refine_target).
+constexpr double kCleanUpThreshold = 1e-2;
+constexpr double kRefineThreshold = 1e-2;
+// The infeasible method gives up when its merit has not halved in this many iterations.
+constexpr int kStallIterations = 10;
 
 using SpMat = Eigen::SparseMatrix<double>;
 
@@ -141,9 +153,20 @@ struct ConicSolver::Impl {
   Eigen::MatrixXd Pd, Ad;  // Dense copies (dense path).
   KktMethod method = KktMethod::kDense;
   bool dense = false;
+  // Infeasible primal-dual method with separate step lengths (τ = 1, no κ) before the embedding:
+  // the normal-equations path with P = 0. `embedding` tells which method the iterate belongs to.
+  bool infeasible_ipm = false;
+  bool embedding = true;
+  double alpha_d_last = 0.0;  // Infeasible method: the last dual step (verbosity output).
+  // TerminationTest: max of the relative primal and dual residuals and gap (its tolerances' units).
+  double merit = kInf;
+  double refine_target = 0.0;  // TerminationTest: user units of ‖Aᵀz + c‖∞ (infeasible method).
+  std::chrono::steady_clock::time_point start_time;
 
   ConeSet cones;
   std::unique_ptr<KktSolver> kkt;
+  NormalKkt* normal_kkt = nullptr;                    // kkt on the infeasible method's path.
+  Eigen::VectorXd pcg_r, pcg_p, pcg_q, pcg_w, pcg_m;  // SchurPcg work.
   KktRegularization reg;
 
   // Iterate of the homogeneous embedding (scaled space).
@@ -175,11 +198,24 @@ struct ConicSolver::Impl {
   bool FactorKkt();
   void SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorXd& bz, Eigen::VectorXd* ox,
                 Eigen::VectorXd* oz);
+  void InfeasibleDirection();
+  void DualCleanUp(double alpha_d);
+  void SchurPcg(const Eigen::VectorXd& r, Eigen::VectorXd* out);
   void ColdStart();
   void WarmStart(const Eigen::VectorXd& x0, const Eigen::VectorXd& s0, const Eigen::VectorXd& y0);
   void ComputeResiduals();
   void NewtonStep(double f, double d_kappa);
   double MaxStep(double alpha_max) const;
+  double Elapsed() const;
+  // Computes the residuals and applies the stopping rules (SolverOptions); true with *status set
+  // when the solve ends at iteration `iter`.
+  bool TerminationTest(int iter, double alpha, SolveStatus* status);
+  // The stopping rule's residual tests on the solution as Finalize reports it.
+  bool UserResidualsWithin(double pres_scale, double dres_scale);
+  SolveStatus IterateEmbedding(int* iter);
+  void InfeasibleStart();
+  void InfeasibleNewtonStep();
+  SolveStatus IterateInfeasible(int* iter);
   const SolveResult& Run(bool warm, const Eigen::VectorXd* x0, const Eigen::VectorXd* s0,
                          const Eigen::VectorXd* y0);
   void Finalize(SolveStatus status, int iterations, double seconds);
@@ -263,27 +299,33 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
     }
   }
   dense = method == KktMethod::kDense;
+  infeasible_ipm =
+      method == KktMethod::kNormalEquations && Phat.nonZeros() == 0 && cones.zero_rows() == 0;
+  normal_kkt = nullptr;
   if (dense) {
     kkt = std::make_unique<DenseKkt>();
     Pd.setZero(n, n);
     Ad.setZero(m, n);
   } else {
     if (method == KktMethod::kNormalEquations) {
-      kkt = std::make_unique<NormalKkt>();
+      auto normal = std::make_unique<NormalKkt>();
+      normal_kkt = infeasible_ipm ? normal.get() : nullptr;
+      kkt = std::move(normal);
     } else {
       kkt = std::make_unique<SparseKkt>();
     }
     Pd.resize(0, 0);
     Ad.resize(0, 0);
   }
-  for (Eigen::VectorXd* v : {&x, &Px, &Atz, &rx, &x1, &x2, &dx, &v_tau, &t_n, &u_n, &rhs_x, &ref_ex,
-                             &ref_cx, &ref_tn, &col_scale, &orig_n, &chat, &D}) {
+  for (Eigen::VectorXd* v : {&x,    &Px,  &Atz,   &rx,     &x1,     &x2,     &dx,        &v_tau,
+                             &t_n,  &u_n, &rhs_x, &ref_ex, &ref_cx, &ref_tn, &col_scale, &orig_n,
+                             &chat, &D,   &pcg_r, &pcg_p,  &pcg_q,  &pcg_w}) {
     v->setZero(n);
   }
   for (Eigen::VectorXd* v :
        {&z,      &s,        &Ax,       &rz,        &z1,     &z2,   &dz,    &ds,    &ds_s,
         &dz_s,   &ds_aff_s, &dz_aff_s, &d_s,       &e_m,    &t_m,  &u_m,   &rhs_z, &ref_ez,
-        &ref_cz, &ref_tm,   &ref_sz,   &row_scale, &orig_m, &bhat, &b_int, &E}) {
+        &ref_cz, &ref_tm,   &ref_sz,   &row_scale, &orig_m, &bhat, &b_int, &E,     &pcg_m}) {
     v->setZero(m);
   }
   result.x.setZero(n);
@@ -558,92 +600,98 @@ double ConicSolver::Impl::MaxStep(double alpha_max) const {
   return alpha;
 }
 
-const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
-                                          const Eigen::VectorXd* s0, const Eigen::VectorXd* y0) {
-  const auto start = std::chrono::steady_clock::now();
-  const auto elapsed = [&start] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
-  solved = false;
-  derivative_factored = false;
-  if (warm) {
-    WarmStart(*x0, *s0, *y0);
-  } else {
-    ColdStart();
+double ConicSolver::Impl::Elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+}
+
+bool ConicSolver::Impl::TerminationTest(int iter, double alpha, SolveStatus* status) {
+  ComputeResiduals();
+  // Termination tests in the user's units.
+  const double pres = m ? (rz.array() / E.array()).abs().maxCoeff() / tau : 0.0;
+  const double dres = n ? (rx.array() / D.array()).abs().maxCoeff() / (cs * tau) : 0.0;
+  const double norm_x = n ? (x.array() * D.array()).abs().maxCoeff() / tau : 0.0;
+  const double norm_s = m ? (s.array() / E.array()).abs().maxCoeff() / tau : 0.0;
+  const double norm_z = m ? (z.array() * E.array()).abs().maxCoeff() / (cs * tau) : 0.0;
+  const double quad = 0.5 * xPx / (cs * tau * tau);
+  const double pobj = quad + chat.dot(x) / (cs * tau);
+  const double dobj = -quad - bhat.dot(z) / (cs * tau);
+  const double gap = std::abs(pobj - dobj);
+  if (opt.verbosity > 0) {
+    std::fprintf(stderr, "%4d %14.6e %14.6e %10.2e %10.2e %10.2e %10.2e %9.2e\n", iter, pobj, dobj,
+                 gap, pres, dres, embedding ? tau / kappa : alpha_d_last, alpha);
   }
+  // The normal-equations path (SDPs) measures feasibility against the data alone, as the DIMACS
+  // errors do: its iterates may grow large without the residuals having to shrink.
+  const bool data_scaled = method == KktMethod::kNormalEquations;
+  const double pres_scale = data_scaled ? norm_b : norm_b + norm_x + norm_s;
+  const double dres_scale = data_scaled ? norm_c : norm_c + norm_x + norm_z;
+  const bool feasible = (m == 0 || pres <= opt.tol_feas * std::max(1.0, pres_scale)) &&
+                        dres <= opt.tol_feas * std::max(1.0, dres_scale);
+  const double gap_scale = std::max(1.0, std::min(std::abs(pobj), std::abs(dobj)));
+  const bool gap_ok = gap <= opt.tol_gap_abs || gap <= opt.tol_gap_rel * gap_scale;
+  merit = std::max(
+      {pres / std::max(1.0, pres_scale), dres / std::max(1.0, dres_scale), gap / gap_scale});
+  // A dual residual r moves the gap cᵀx + bᵀz = sᵀz + rᵀx − zᵀr_z by up to ‖r‖∞‖x‖₁: the
+  // infeasible method's directions are refined to well below both tolerances.
+  if (!embedding) {
+    const double norm1_x = (x.array() * D.array()).abs().sum() / tau;
+    refine_target =
+        kRefineThreshold * std::min(opt.tol_feas * std::max(1.0, dres_scale),
+                                    opt.tol_gap_rel * gap_scale / std::max(1.0, norm1_x));
+  }
+  // On the normal-equations path the residuals must also hold as reported (Finalize: the user's
+  // x = D x̂/τ, s, y and unequilibrated data), which for a huge x can be far above the internal
+  // ones (the rounding of A x); the internal residuals alone do not make a solution.
+  if (feasible && gap_ok && (!data_scaled || UserResidualsWithin(pres_scale, dres_scale))) {
+    *status = SolveStatus::kSolved;
+    return true;
+  }
+  // Certificates: without the embedding (τ = 1) the tests read z and x themselves, so they fire
+  // when −bᵀz (cᵀx) has outgrown the residual ‖Aᵀz + c‖ (‖Ax + s − b‖) by 1/tol_infeas.
+  const double btz = bhat.dot(z);
+  if (btz < 0.0 && m > 0) {
+    const double norm_aty = (Atz.array() / D.array()).abs().maxCoeff();
+    const double norm_y = (z.array() * E.array()).abs().maxCoeff();
+    if (norm_aty <= opt.tol_infeas * std::max(-btz, norm_y)) {
+      *status = SolveStatus::kPrimalInfeasible;
+      return true;
+    }
+  }
+  const double ctx = chat.dot(x);
+  if (ctx < 0.0 && n > 0) {
+    const double gamma = -ctx / cs;
+    const double nx = (x.array() * D.array()).abs().maxCoeff();
+    const double ns = m ? (s.array() / E.array()).abs().maxCoeff() : 0.0;
+    const double npx = (Px.array() / D.array()).abs().maxCoeff() / cs;
+    const double naxs = m ? ((Ax + s).array() / E.array()).abs().maxCoeff() : 0.0;
+    if (npx <= opt.tol_infeas * std::max(gamma, nx) &&
+        naxs <= opt.tol_infeas * std::max(gamma, nx + ns)) {
+      *status = SolveStatus::kDualInfeasible;
+      return true;
+    }
+  }
+  if (iter >= opt.max_iterations) {
+    *status = SolveStatus::kMaxIterations;
+    return true;
+  }
+  if (Elapsed() > opt.time_limit_s) {
+    *status = SolveStatus::kTimeLimit;
+    return true;
+  }
+  return false;
+}
+
+SolveStatus ConicSolver::Impl::IterateEmbedding(int* iter) {
   const double nu = cones.degree();
   SolveStatus status = SolveStatus::kMaxIterations;
-  int iter = 0;
-  if (opt.verbosity > 0) {
-    std::fprintf(stderr, "%4s %14s %14s %10s %10s %10s %10s %9s\n", "iter", "primal", "dual", "gap",
-                 "pres", "dres", "tau/kappa", "step");
-  }
   double alpha = 0.0;
-  for (;; ++iter) {
-    ComputeResiduals();
-    // Termination tests in the user's units.
-    const double pres = m ? (rz.array() / E.array()).abs().maxCoeff() / tau : 0.0;
-    const double dres = n ? (rx.array() / D.array()).abs().maxCoeff() / (cs * tau) : 0.0;
-    const double norm_x = n ? (x.array() * D.array()).abs().maxCoeff() / tau : 0.0;
-    const double norm_s = m ? (s.array() / E.array()).abs().maxCoeff() / tau : 0.0;
-    const double norm_z = m ? (z.array() * E.array()).abs().maxCoeff() / (cs * tau) : 0.0;
-    const double quad = 0.5 * xPx / (cs * tau * tau);
-    const double pobj = quad + chat.dot(x) / (cs * tau);
-    const double dobj = -quad - bhat.dot(z) / (cs * tau);
-    const double gap = std::abs(pobj - dobj);
-    if (opt.verbosity > 0) {
-      std::fprintf(stderr, "%4d %14.6e %14.6e %10.2e %10.2e %10.2e %10.2e %9.2e\n", iter, pobj,
-                   dobj, gap, pres, dres, tau / kappa, alpha);
-    }
-    // The normal-equations path (SDPs) measures feasibility against the data alone, as the
-    // DIMACS errors do: its iterates may grow large without the residuals having to shrink.
-    const bool data_scaled = method == KktMethod::kNormalEquations;
-    const double pres_scale = data_scaled ? norm_b : norm_b + norm_x + norm_s;
-    const double dres_scale = data_scaled ? norm_c : norm_c + norm_x + norm_z;
-    const bool feasible = (m == 0 || pres <= opt.tol_feas * std::max(1.0, pres_scale)) &&
-                          dres <= opt.tol_feas * std::max(1.0, dres_scale);
-    const bool gap_ok =
-        gap <= opt.tol_gap_abs ||
-        gap <= opt.tol_gap_rel * std::max(1.0, std::min(std::abs(pobj), std::abs(dobj)));
-    if (feasible && gap_ok) {
-      status = SolveStatus::kSolved;
-      break;
-    }
-    const double btz = bhat.dot(z);
-    if (btz < 0.0 && m > 0) {
-      const double norm_aty = (Atz.array() / D.array()).abs().maxCoeff();
-      const double norm_y = (z.array() * E.array()).abs().maxCoeff();
-      if (norm_aty <= opt.tol_infeas * std::max(-btz, norm_y)) {
-        status = SolveStatus::kPrimalInfeasible;
-        break;
-      }
-    }
-    const double ctx = chat.dot(x);
-    if (ctx < 0.0 && n > 0) {
-      const double gamma = -ctx / cs;
-      const double nx = (x.array() * D.array()).abs().maxCoeff();
-      const double ns = m ? (s.array() / E.array()).abs().maxCoeff() : 0.0;
-      const double npx = (Px.array() / D.array()).abs().maxCoeff() / cs;
-      const double naxs = m ? ((Ax + s).array() / E.array()).abs().maxCoeff() : 0.0;
-      if (npx <= opt.tol_infeas * std::max(gamma, nx) &&
-          naxs <= opt.tol_infeas * std::max(gamma, nx + ns)) {
-        status = SolveStatus::kDualInfeasible;
-        break;
-      }
-    }
-    if (iter >= opt.max_iterations) {
-      status = SolveStatus::kMaxIterations;
-      break;
-    }
-    if (elapsed() > opt.time_limit_s) {
-      status = SolveStatus::kTimeLimit;
-      break;
-    }
+  for (int k = 0;; ++k, ++*iter) {
+    if (TerminationTest(k, alpha, &status)) break;
     if (!cones.UpdateScaling(s, z) || !FactorKkt()) {
       status = SolveStatus::kNumericalError;
       break;
     }
-    if (elapsed() > opt.time_limit_s) {
+    if (Elapsed() > opt.time_limit_s) {
       status = SolveStatus::kTimeLimit;
       break;
     }
@@ -661,7 +709,7 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
     cones.LambdaSquared(&d_s);
     NewtonStep(1.0, tau * kappa);
     const double alpha_aff = MaxStep(1.0);
-    if (elapsed() > opt.time_limit_s) {
+    if (Elapsed() > opt.time_limit_s) {
       status = SolveStatus::kTimeLimit;
       break;
     }
@@ -686,8 +734,242 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
     tau += alpha * dtau;
     kappa += alpha * dkappa;
   }
-  Finalize(status, iter, elapsed());
+  return status;
+}
+
+void ConicSolver::Impl::InfeasibleStart() {
+  // CSDP's starting point (Helmberg, Rendl, Vanderbei and Wolkowicz 1996) on the equilibrated
+  // data, with a_j = column j of A (‖·‖ = ‖F_j‖_F): x = 0, s = 10β e, z = 10α e,
+  //   α = ν max_j (1 + |c_j|) / (1 + ‖a_j‖),   β = (1 + max(max_j ‖a_j‖, ‖b‖)) / √ν.
+  const double nu = std::max(cones.degree(), 1);
+  double alpha0 = 0.0, max_col = 0.0;
+  for (int j = 0; j < n; ++j) {
+    double sq = 0.0;
+    for (int k = Ahat.outerIndexPtr()[j]; k < Ahat.outerIndexPtr()[j + 1]; ++k) {
+      sq += Ahat.valuePtr()[k] * Ahat.valuePtr()[k];
+    }
+    const double norm = std::sqrt(sq);
+    max_col = std::max(max_col, norm);
+    alpha0 = std::max(alpha0, (1.0 + std::abs(chat[j])) / (1.0 + norm));
+  }
+  alpha0 *= nu;
+  const double beta0 = (1.0 + std::max(max_col, bhat.norm())) / std::sqrt(nu);
+  x.setZero();
+  s = (10.0 * beta0) * e_m;
+  z = (10.0 * alpha0) * e_m;
+  tau = 1.0;
+  kappa = 0.0;
+}
+
+void ConicSolver::Impl::InfeasibleDirection() {
+  // Δs = −r_z − AΔx, W⁻ᵀΔs, WΔz = −W⁻ᵀΔs − λ \ d_s (t_m), Δz = W⁻¹(WΔz); ref_ex = −r_x − AᵀΔz.
+  MulA(dx, &ds);
+  ds = -rz - ds;
+  cones.ApplyWinvT(ds, &ds_s);
+  dz_s = -ds_s - t_m;
+  cones.ApplyWinv(dz_s, &dz);
+  MulAt(dz, &ref_ex);
+  ref_ex = -rx - ref_ex;
+}
+
+void ConicSolver::Impl::SchurPcg(const Eigen::VectorXd& r, Eigen::VectorXd* out) {
+  // Conjugate gradients on M v = r with M v = AᵀW⁻¹(W⁻ᵀ(A v)), preconditioned by the factor of M.
+  out->setZero();
+  pcg_r = r;
+  const double target = kPcgReduction * InfNorm(r);
+  normal_kkt->SolveSchur(pcg_r, &pcg_w);
+  pcg_p = pcg_w;
+  double rho = pcg_r.dot(pcg_w);
+  for (int k = 0; k < kPcgIterations; ++k) {
+    MulA(pcg_p, &pcg_m);
+    cones.ApplyWinvT(pcg_m, &ref_tm);
+    cones.ApplyWinv(ref_tm, &pcg_m);
+    MulAt(pcg_m, &pcg_q);
+    const double pq = pcg_p.dot(pcg_q);
+    if (!(pq > 0.0) || !(rho > 0.0)) break;
+    const double step = rho / pq;
+    *out += step * pcg_p;
+    pcg_r -= step * pcg_q;
+    if (InfNorm(pcg_r) <= target) break;
+    normal_kkt->SolveSchur(pcg_r, &pcg_w);
+    const double rho_next = pcg_r.dot(pcg_w);
+    pcg_p = pcg_w + (rho_next / rho) * pcg_p;
+    rho = rho_next;
+  }
+}
+
+void ConicSolver::Impl::InfeasibleNewtonStep() {
+  // Linearization at (x, s, z) with u = λ \ d_s:  AᵀΔz = −r_x,  AΔx + Δs = −r_z,
+  // W⁻ᵀΔs + WΔz = −u. Eliminating Δs and Δz gives M Δx = −r_x + AᵀW⁻¹(u − W⁻ᵀ r_z), M =
+  // AᵀW⁻¹W⁻ᵀA. The scalings are applied one factor at a time (never H⁻¹ = W⁻¹W⁻ᵀ at once, whose
+  // entries grow like 1/μ near a solution), and Δx is refined against the dual row itself
+  // (residual −r_x − AᵀΔz of the direction as computed), each correction by preconditioned CG,
+  // so that a full dual step leaves Aᵀz + c at the level of the refined residual.
+  cones.LambdaDivide(d_s, &t_m);
+  dx.setZero();
+  // Refined until the dual row's residual is below refine_target (TerminationTest), stops
+  // decreasing, or refinement_max_iterations.
+  const double target = refine_target * cs;
+  double best = kInf;
+  for (int k = 0;; ++k) {
+    InfeasibleDirection();
+    const double norm = InfNorm(ref_ex);
+    if (!(norm < best)) break;
+    best = norm;
+    ref_cx = dx;
+    if (k == opt.refinement_max_iterations ||
+        (ref_ex.array() / D.array()).abs().maxCoeff() <= target) {
+      break;
+    }
+    SchurPcg(ref_ex, &ref_tn);
+    dx += ref_tn;
+  }
+  if (!(ref_cx == dx)) {
+    dx = ref_cx;
+    InfeasibleDirection();
+  }
+}
+
+SolveStatus ConicSolver::Impl::IterateInfeasible(int* iter) {
+  const double nu = std::max(cones.degree(), 1);
+  SolveStatus status = SolveStatus::kMaxIterations;
+  double alpha = 0.0;
+  const double growth_limit = kDivergence * std::max({1.0, InfNorm(x), InfNorm(s), InfNorm(z)});
+  double reference_merit = kInf;
+  int reference_iter = 0;
+  for (int k = 0;; ++k, ++*iter) {
+    if (TerminationTest(k, alpha, &status)) break;
+    // Stalled (no halving of the merit in kStallIterations): leave it to the embedding.
+    if (merit < 0.5 * reference_merit) {
+      reference_merit = merit;
+      reference_iter = k;
+    } else if (k - reference_iter >= kStallIterations) {
+      status = SolveStatus::kNumericalError;
+      break;
+    }
+    if (std::max({InfNorm(x), InfNorm(s), InfNorm(z)}) > growth_limit) {
+      status = SolveStatus::kNumericalError;  // Diverging: (P) or (D) is likely infeasible.
+      break;
+    }
+    if (!cones.UpdateScaling(s, z) || !FactorKkt()) {
+      status = SolveStatus::kNumericalError;
+      break;
+    }
+    if (Elapsed() > opt.time_limit_s) {
+      status = SolveStatus::kTimeLimit;
+      break;
+    }
+    const double mu = s.dot(z) / nu;
+    // Predictor (σ = 0), primal and dual step lengths to the boundary.
+    cones.LambdaSquared(&d_s);
+    InfeasibleNewtonStep();
+    const double ap = cones.StepLength(ds_s, 1.0);
+    const double ad = cones.StepLength(dz_s, 1.0);
+    if (Elapsed() > opt.time_limit_s) {
+      status = SolveStatus::kTimeLimit;
+      break;
+    }
+    // σ = (μ_aff / μ)^q with μ_aff = (s + α_p Δs)ᵀ(z + α_d Δz) / ν and q = max(1, 3 min(α_p,
+    // α_d)²) (SDPT3: less aggressive after short predictor steps).
+    const double mu_aff = (s.dot(z) + ap * ds.dot(z) + ad * s.dot(dz) + ap * ad * ds.dot(dz)) / nu;
+    const double q = std::max(1.0, 3.0 * std::min(ap, ad) * std::min(ap, ad));
+    const double sigma = std::clamp(std::pow(std::max(mu_aff, 0.0) / mu, q), 0.0, 1.0);
+    ds_aff_s = ds_s;
+    dz_aff_s = dz_s;
+    // Corrector: d_s = λ∘λ + (W⁻ᵀΔs_aff)∘(WΔz_aff) − σμe.
+    cones.JordanProduct(ds_aff_s, dz_aff_s, &t_m);
+    cones.LambdaSquared(&d_s);
+    d_s += t_m - (sigma * mu) * e_m;
+    InfeasibleNewtonStep();
+    const double gamma = 0.9 + 0.09 * std::min(ap, ad);
+    const double alpha_p = std::min(1.0, gamma * cones.StepLength(ds_s, 1.0 / gamma));
+    const double alpha_d = std::min(1.0, gamma * cones.StepLength(dz_s, 1.0 / gamma));
+    alpha = alpha_p;
+    alpha_d_last = alpha_d;
+    if (!std::isfinite(alpha_p) || !std::isfinite(alpha_d) ||
+        std::max(alpha_p, alpha_d) < opt.min_step) {
+      status = SolveStatus::kNumericalError;
+      break;
+    }
+    x += alpha_p * dx;
+    s += alpha_p * ds;
+    z += alpha_d * dz;
+    DualCleanUp(alpha_d);
+  }
+  return status;
+}
+
+void ConicSolver::Impl::DualCleanUp(double alpha_d) {
+  // The direction is computed to an accuracy relative to its own size, so after a full dual step
+  // Aᵀz + c is left at the rounding level of that (large) direction. With this iteration's scaling
+  // and factor, the correction δz = W⁻¹W⁻ᵀA δx, M δx = −(Aᵀz + c), is small, hence accurate;
+  // it is taken when z + δz stays interior: W z + W δz = λ + α_d WΔz + W⁻ᵀAδx must satisfy
+  // λ + (α_d WΔz + W⁻ᵀAδx) / γ ∈ K with γ = step_fraction.
+  MulAt(z, &t_n);
+  t_n = -(t_n + chat);
+  // Nothing to gain once Aᵀz + c is far below the tolerance (user units, as TerminationTest).
+  const double dres = n ? (t_n.array() / D.array()).abs().maxCoeff() / cs : 0.0;
+  if (dres <= kCleanUpThreshold * opt.tol_feas * std::max(1.0, norm_c)) return;
+  SchurPcg(t_n, &ref_tn);
+  MulA(ref_tn, &pcg_m);
+  cones.ApplyWinvT(pcg_m, &ref_tm);
+  d_s = alpha_d * dz_s + ref_tm;
+  const double gamma = opt.step_fraction;
+  if (cones.StepLength(d_s, 1.0 / gamma) < 1.0 / gamma) return;
+  cones.ApplyWinv(ref_tm, &u_m);
+  z += u_m;
+}
+
+const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
+                                          const Eigen::VectorXd* s0, const Eigen::VectorXd* y0) {
+  start_time = std::chrono::steady_clock::now();
+  solved = false;
+  derivative_factored = false;
+  if (opt.verbosity > 0) {
+    std::fprintf(stderr, "%4s %14s %14s %10s %10s %10s %10s %9s\n", "iter", "primal", "dual", "gap",
+                 "pres", "dres", "tau/kappa", "step");
+  }
+  int iter = 0;
+  SolveStatus status = SolveStatus::kNumericalError;
+  embedding = !infeasible_ipm;
+  if (infeasible_ipm) {
+    if (warm) {
+      WarmStart(*x0, *s0, *y0);
+      kappa = 0.0;
+    } else {
+      InfeasibleStart();
+    }
+    status = IterateInfeasible(&iter);
+    // Anything but a solution or the time limit: start over with the embedding, which detects
+    // infeasibility.
+    embedding = status != SolveStatus::kSolved && status != SolveStatus::kTimeLimit;
+  }
+  if (embedding) {
+    if (warm) {
+      WarmStart(*x0, *s0, *y0);
+    } else {
+      ColdStart();
+    }
+    status = IterateEmbedding(&iter);
+  }
+  Finalize(status, iter, Elapsed());
   return result;
+}
+
+bool ConicSolver::Impl::UserResidualsWithin(double pres_scale, double dres_scale) {
+  SolveResult& r = result;
+  r.x.array() = D.array() * x.array() / tau;
+  r.s.array() = s.array() / (E.array() * tau);
+  ApplyRotation(&r.s);
+  r.y.array() = E.array() * z.array() / (cs * tau);
+  ApplyRotation(&r.y);
+  orig_n.noalias() = orig.P.selfadjointView<Eigen::Upper>() * r.x;
+  orig_n += orig.c;
+  orig_n.noalias() += orig.A.transpose() * r.y;
+  orig_m.noalias() = orig.A * r.x;
+  orig_m += r.s - orig.b;
+  return InfNorm(orig_m) <= opt.tol_feas * std::max(1.0, pres_scale) &&
+         InfNorm(orig_n) <= opt.tol_feas * std::max(1.0, dres_scale);
 }
 
 void ConicSolver::Impl::Finalize(SolveStatus status, int iterations, double seconds) {

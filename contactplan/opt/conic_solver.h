@@ -27,6 +27,38 @@
 // the complementarity row, iterative refinement measures the z rows of K in the NT-scaled frame
 // (W⁻ᵀ(r_z − AΔx) + WΔz), and feasibility is measured against the data alone (SolverOptions).
 //
+// Infeasible method (normal-equations path with P = 0 and no zero cone, i.e. SDP-dominated
+// problems such as SDPA files). In the embedding the user-unit residuals are the internal ones
+// divided by τ, and τ falls to 1e-3…1e-5 on problems whose solution is large against the
+// iterate, so the solve error that enters every direction (times Δτ) is amplified by 1/τ; one
+// step length for primal and dual also lets the worse side hold the better one back. These
+// problems are therefore first solved, as CSDP and SDPT3 do, without the embedding (τ ≡ 1, no
+// κ): from x = 0, s = 10β e, z = 10α e (CSDP's start, α = ν max_j (1 + |c_j|)/(1 + ‖a_j‖),
+// β = (1 + max(max_j ‖a_j‖, ‖b‖))/√ν on the equilibrated data, a_j = column j of A), each
+// iteration solves, with r_x = Aᵀz + c, r_z = Ax + s − b and u = λ \ d_s,
+//
+//   AᵀΔz = −r_x,   AΔx + Δs = −r_z,   W⁻ᵀΔs + WΔz = −u
+//   ⇒  M Δx = −r_x + AᵀW⁻¹(u − W⁻ᵀ r_z),  M = AᵀW⁻¹W⁻ᵀA,
+//      Δs = −r_z − AΔx,  WΔz = −W⁻ᵀΔs − u,  Δz = W⁻¹(WΔz),
+//
+// for the Mehrotra predictor (d_s = λ∘λ) and corrector (d_s = λ∘λ + (W⁻ᵀΔs_a)∘(WΔz_a) − σμe,
+// μ = sᵀz/ν, σ = (μ_a/μ)^q, μ_a = (s + α_p Δs_a)ᵀ(z + α_d Δz_a)/ν, q = max(1, 3 min(α_p, α_d)²)
+// as SDPT3), and steps x, s by α_p and z by α_d, each min(1, γ × the step to the boundary),
+// γ = 0.9 + 0.09 min(α_p, α_d) of the predictor. A full primal step makes Ax + s = b hold to
+// rounding; a full dual step leaves Aᵀz + c at the accuracy of the solve. That accuracy is what
+// the method is built around: the scalings are applied one factor at a time (never H⁻¹ =
+// W⁻¹W⁻ᵀ, whose entries grow like 1/μ), Δx is refined against the residual −r_x − AᵀΔz of the
+// direction as computed (each correction by conjugate gradients on M v = AᵀW⁻¹W⁻ᵀA v with the
+// LDLᵀ factor of M as preconditioner), and after each step a dual clean-up with the same
+// scaling, z ← z + W⁻¹W⁻ᵀA δx, M δx = −(Aᵀz + c), removes the residual left by the (large)
+// direction's rounding; it is taken only when W z + W⁻ᵀA δx stays interior with margin γ = step
+// fraction. Infeasibility: the certificate tests below are applied to the iterate itself (bᵀz < 0
+// with ‖Aᵀz‖ ≤ tol_infeas·(−bᵀz), and likewise for x); when the method ends any other way than
+// solved or time_limit (max_iterations, a step shorter than min_step, a failed factorization, or
+// an iterate grown by 1e12, the sign of an infeasible problem), the solve starts over with the
+// homogeneous embedding, whose result is returned (so infeasible problems get the embedding's
+// certificates). Each method gets max_iterations; SolveResult::iterations counts both.
+//
 // Data are Ruiz-equilibrated (x = D x̂, s = E⁻¹ ŝ, y = E ŷ / c_s, E constant on each cone) and
 // rotated cones mapped to second-order ones by (t₁, t₂, u) ↦ ((t₁ + t₂)/√2, (t₁ − t₂)/√2, u) before
 // solving.
@@ -88,7 +120,9 @@ struct SolverOptions {
   // Optimality: |p − d| ≤ tol_gap_abs or |p − d| / max(1, min(|p|, |d|)) ≤ tol_gap_rel, and
   // ‖Ax + s − b‖∞ ≤ tol_feas·max(1, ‖b‖∞ + ‖x‖∞ + ‖s‖∞),
   // ‖Px + Aᵀy + c‖∞ ≤ tol_feas·max(1, ‖c‖∞ + ‖x‖∞ + ‖y‖∞) (original, unequilibrated data); on the
-  // normal-equations path (KktMethod) against the data alone, max(1, ‖b‖∞) and max(1, ‖c‖∞).
+  // normal-equations path (KktMethod) against the data alone, max(1, ‖b‖∞) and max(1, ‖c‖∞), and
+  // evaluated both on the internal iterate and on (x, s, y) as returned (SolveResult's residuals),
+  // so that a huge x whose A x cannot be evaluated to the tolerance is not reported solved.
   double tol_gap_abs = 1e-8;
   double tol_gap_rel = 1e-8;
   double tol_feas = 1e-8;
@@ -96,10 +130,12 @@ struct SolverOptions {
   // cᵀx = −1, ‖Px‖∞ ≤ tol_infeas·max(1, ‖x‖∞) and ‖Ax + s‖∞ ≤ tol_infeas·max(1, ‖x‖∞ + ‖s‖∞)
   // (dual).
   double tol_infeas = 1e-8;
-  int max_iterations = 100;    // Interior-point iterations before kMaxIterations.
+  int max_iterations = 100;    // Interior-point iterations before kMaxIterations (per method:
+                               // the infeasible method, then the embedding; see above).
   double time_limit_s = 60.0;  // Wall time of one Solve before kTimeLimit (checked after the
                                // factorization and after each step of an iteration).
-  int verbosity = 0;           // 0: silent; 1: one line per iteration on stderr.
+  int verbosity = 0;           // 0: silent; 1: one line per iteration on stderr (infeasible
+                               // method: τ/κ column = α_d, step = α_p).
 
   bool equilibrate = true;                // Ruiz equilibration of [P Aᵀ; A 0] and cost scaling.
   int equilibrate_iterations = 10;        // Ruiz passes.

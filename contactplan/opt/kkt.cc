@@ -175,6 +175,7 @@ void NormalKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
   const int N = n_ + m0_;
   L_.setZero(N, N);
   d_.setZero(N);
+  d_schur_.setZero(N);
   diag_.setZero(n_);
   Tj_.setZero(max_side, max_side);
   Y_.setZero(max_side, max_side);
@@ -335,9 +336,15 @@ bool NormalKkt::FactorLdlt(const KktRegularization& reg) {
       double dj = L_(j, j);
       if (!std::isfinite(dj)) return false;
       if (j < n_) {
-        if (!(dj > std::max(reg.dynamic_eps, kRelativePivot * diag_[j]))) dj = kHugePivot;
-      } else if (-dj < reg.dynamic_eps) {
-        dj = -reg.dynamic_delta;
+        if (!(dj > std::max(reg.dynamic_eps, kRelativePivot * diag_[j]))) {
+          dj = kHugePivot;
+          d_schur_[j] = diag_[j] > 0.0 ? diag_[j] : 1.0;
+        } else {
+          d_schur_[j] = dj;
+        }
+      } else {
+        if (-dj < reg.dynamic_eps) dj = -reg.dynamic_delta;
+        d_schur_[j] = dj;
       }
       d_[j] = dj;
       for (int k = j + 1; k < k0 + kb; ++k) {
@@ -371,6 +378,13 @@ void NormalKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Ei
   t_ -= r_z;
   cones.ApplyHinv(t_, dz);
   dz->head(m0_) = rhs_.tail(m0_);
+}
+
+void NormalKkt::SolveSchur(const Eigen::VectorXd& r, Eigen::VectorXd* out) const {
+  *out = r;
+  L_.triangularView<Eigen::UnitLower>().solveInPlace(*out);
+  out->array() /= d_schur_.array();
+  L_.triangularView<Eigen::UnitLower>().transpose().solveInPlace(*out);
 }
 
 struct SparseKkt::Cholmod {

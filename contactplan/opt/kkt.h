@@ -109,6 +109,10 @@ class NormalKkt final : public KktSolver {
   // Uses the A given to the last Factor (which must outlive the solves).
   void Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eigen::VectorXd& r_z,
              Eigen::VectorXd* dx, Eigen::VectorXd* dz) override;
+  // out = M⁻¹ r with the regularized factor (no zero-cone rows: n × n), as a preconditioner: a
+  // pivot replaced by kHugePivot counts as the diagonal M_jj here, so that no component of the
+  // solution is fixed at 0.
+  void SolveSchur(const Eigen::VectorXd& r, Eigen::VectorXd* out) const;
 
  private:
   struct Entry {
@@ -136,9 +140,10 @@ class NormalKkt final : public KktSolver {
   Eigen::VectorXd scaled_;  // Per entry of psd_entries_: f κ (F3) at the current values.
   // Rows of A on the nonnegative and second-order rows: (column, value index), by row.
   std::vector<int> row_ptr_, row_col_, row_val_;
-  Eigen::MatrixXd L_;     // Reduced matrix, overwritten by its unit lower factor (strict part).
-  Eigen::VectorXd d_;     // D.
-  Eigen::VectorXd diag_;  // The diagonal of M before factorization.
+  Eigen::MatrixXd L_;        // Reduced matrix, overwritten by its unit lower factor (strict part).
+  Eigen::VectorXd d_;        // D.
+  Eigen::VectorXd d_schur_;  // D for SolveSchur (M_jj in place of kHugePivot).
+  Eigen::VectorXd diag_;     // The diagonal of M before factorization.
   static constexpr int kLdltBlock = 64;
   // A pivot d_j ≤ max(dynamic_eps, kRelativePivot·M_jj) (relative to its own diagonal, since the
   // diagonal of M spans many orders of magnitude near a solution) means that column j of M is

@@ -16,12 +16,13 @@ namespace contactplan::sim {
 struct NewtonBuffers {
   Eigen::VectorXd x, g, dx, Qx, Qdx;
   Eigen::VectorXd u, u_trial, Adx, grad_u;  // u = A x + e and ∇_u Σ ψ_i (m).
-  Eigen::MatrixXd H;                        // ∇²F, lower triangle (n × n).
-  Eigen::MatrixXd hess_u;                   // ∇²ψ_i side by side (r × m).
-  // One contact's rows of A restricted to their nonzero columns (r × k, k ≤ n) and those columns.
-  Eigen::MatrixXd A_i;
-  std::vector<int> support;
-  Eigen::LLT<Eigen::MatrixXd> llt;
+  // ∇²F, lower triangle (n × n); after a factorization, its Cholesky factor L (∇²F = L Lᵀ).
+  Eigen::MatrixXd H;
+  Eigen::MatrixXd hess_u;  // ∇²ψ_i side by side (r × m).
+  // Per contact i, the columns where its rows of A are nonzero, support[offset[i] … offset[i + 1]),
+  // and those columns of its rows side by side in A_support (r × offset[n_c]).
+  Eigen::MatrixXd A_support;
+  std::vector<int> support, offset;
 
   void Resize(int n, int m, int r) {
     x.resize(n);
@@ -35,11 +36,10 @@ struct NewtonBuffers {
     grad_u.resize(m);
     H.resize(n, n);
     hess_u.resize(r, m);
-    A_i.resize(r, n);
-    support.resize(n);
-    // Sizes the factor's storage by factoring I (assigning a fresh LLT would copy its
-    // uninitialized status, which UBSan rejects).
-    llt.compute(Eigen::MatrixXd::Identity(n, n));
+    const int n_c = m / r;
+    A_support.resize(r, static_cast<Eigen::Index>(n) * n_c);
+    support.resize(static_cast<size_t>(n) * n_c);
+    offset.resize(static_cast<size_t>(n_c) + 1);
   }
 };
 
@@ -54,6 +54,8 @@ struct BarrierWorkspace::Buffers {
   Eigen::VectorXd e;        // [φ_i / h; 0] stacked (m).
   Eigen::VectorXd v_start;  // The strictly feasible start, where κ continuation restarts.
   Eigen::MatrixXd Z, Y;     // Derivative buffers (m × k).
+  // W Jc with W = blockdiag(∇²ψ_i) at v* (m × n), and its normal rows divided by h (n_c × n).
+  Eigen::MatrixXd WJc, WJc_normal;
   // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H).
   bool converged = false;
   double kappa = 0.0;
@@ -76,6 +78,8 @@ struct BarrierWorkspace::Buffers {
     tau1.setZero(n + 1);
     e.setZero(m);
     v_start.resize(n);
+    WJc.resize(m, n);
+    WJc_normal.resize(n_c, n);
   }
 };
 
@@ -96,6 +100,20 @@ constexpr double kMinStartMargin = 1e-6;
 // Phase 1 starts with every margin shifted to at least this (m/s): close to the cone boundary, so
 // that the resting contacts which send a step to phase 1 need few iterations to cross s < 0.
 constexpr double kPhase1StartGap = 1e-3;
+
+// H = L Lᵀ in place on the lower triangle of H (Eigen's in-place LLT on a Ref: no copy of H).
+// Returns false unless H is numerically positive definite.
+bool FactorCholesky(Eigen::MatrixXd* H) {
+  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(*H);
+  return llt.info() == Eigen::Success;
+}
+
+// X ← (L Lᵀ)⁻¹ X for the factor L in the lower triangle of `L`.
+template <typename Derived>
+void SolveCholesky(const Eigen::MatrixXd& L, Eigen::MatrixBase<Derived>* X) {
+  L.triangularView<Eigen::Lower>().solveInPlace(*X);
+  L.triangularView<Eigen::Lower>().adjoint().solveInPlace(*X);
+}
 
 // F(x) = κ (½ xᵀ Q x − τᵀ x) + Σ_i ψ_i(u_i),  u = A x + e,  u_i = rows r i … r i + r − 1.
 struct BarrierTerms {
@@ -201,18 +219,48 @@ double StartBarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
   return BarrierSum<D>(terms, u);
 }
 
-// Evaluates F(b->x), ∇F into b->g and the lower triangle of ∇²F into b->H, with u, ∇ψ_i and ∇²ψ_i.
-// b->x must be strictly feasible. The Hessian κQ + Σ_i A_iᵀ ∇²ψ_i A_i is accumulated contact by
-// contact on the columns where A_i (contact i's rows of A) is nonzero: a contact Jacobian touches
-// only the degrees of freedom of the two bodies' kinematic chains.
+// Fills b->support, b->offset and b->A_support from terms.A: a contact Jacobian touches only the
+// degrees of freedom of the two bodies' kinematic chains.
+template <int D>
+void FindSupports(const BarrierTerms& terms, NewtonBuffers* b) {
+  constexpr int R = 1 + D;
+  const int n = static_cast<int>(terms.A.cols());
+  int k = 0;
+  for (int i = 0; i < terms.mu.size(); ++i) {
+    b->offset[static_cast<size_t>(i)] = k;
+    for (int j = 0; j < n; ++j) {
+      const auto column = terms.A.template block<R, 1>(R * i, j);
+      if (column.isZero(0.0)) continue;
+      b->A_support.template block<R, 1>(0, k) = column;
+      b->support[static_cast<size_t>(k++)] = j;
+    }
+  }
+  b->offset[static_cast<size_t>(terms.mu.size())] = k;
+}
+
+// y = A x from the supports of FindSupports (y has the m rows of A).
+template <int D>
+void MultiplySupported(const NewtonBuffers& b, const Eigen::VectorXd& x, Eigen::VectorXd* y) {
+  constexpr int R = 1 + D;
+  for (size_t i = 0; i + 1 < b.offset.size(); ++i) {
+    Eigen::Matrix<double, R, 1> sum = Eigen::Matrix<double, R, 1>::Zero();
+    for (int a = b.offset[i]; a < b.offset[i + 1]; ++a) {
+      sum += b.A_support.template block<R, 1>(0, a) * x(b.support[static_cast<size_t>(a)]);
+    }
+    y->template segment<R>(R * static_cast<Eigen::Index>(i)) = sum;
+  }
+}
+
+// Evaluates F(b->x), ∇F into b->g and the lower triangle of ∇²F into b->H, with ∇ψ_i and ∇²ψ_i,
+// from the current b->u = A x + e and b->Qx = Q x (and the supports of FindSupports). b->x must be
+// strictly feasible. The Hessian κQ + Σ_i A_iᵀ ∇²ψ_i A_i is accumulated contact by contact on the
+// support of A_i (contact i's rows of A).
 template <int D>
 double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
   using Barrier = ContactBarrier<D>;
   constexpr int R = Barrier::kRows;
-  const int n = static_cast<int>(b->x.size());
-  b->u.noalias() = terms.A * b->x;
-  b->u += terms.e;
   b->H.template triangularView<Eigen::Lower>() = terms.kappa * terms.Q;
+  b->g = terms.kappa * (b->Qx - terms.tau);
   double value = 0.0;
   for (int i = 0; i < terms.mu.size(); ++i) {
     typename Barrier::Vec grad;
@@ -221,27 +269,21 @@ double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
                                   &hess);
     b->grad_u.template segment<R>(R * i) = grad;
     b->hess_u.template middleCols<R>(R * i) = hess;
-    int k = 0;
-    for (int j = 0; j < n; ++j) {
-      const auto column = terms.A.template block<R, 1>(R * i, j);
-      if (column.isZero(0.0)) continue;
-      b->A_i.template block<R, 1>(0, k) = column;
-      b->support[static_cast<size_t>(k++)] = j;
-    }
-    // Lower triangle: support is increasing, so row support[c] ≥ column support[a] for c ≥ a.
-    for (int a = 0; a < k; ++a) {
-      const typename Barrier::Vec hess_a = hess * b->A_i.template block<R, 1>(0, a);
+    // ∇F += A_iᵀ ∇ψ_i and the lower triangle of ∇²F += A_iᵀ ∇²ψ_i A_i on the support: it is
+    // increasing, so row support[c] ≥ column support[a] for c ≥ a.
+    const int end = b->offset[static_cast<size_t>(i) + 1];
+    for (int a = b->offset[static_cast<size_t>(i)]; a < end; ++a) {
+      const auto A_a = b->A_support.template block<R, 1>(0, a);
+      const typename Barrier::Vec hess_a = hess * A_a;
       const int column = b->support[static_cast<size_t>(a)];
-      for (int c = a; c < k; ++c) {
+      b->g(column) += A_a.dot(grad);
+      for (int c = a; c < end; ++c) {
         b->H(b->support[static_cast<size_t>(c)], column) +=
-            b->A_i.template block<R, 1>(0, c).dot(hess_a);
+            b->A_support.template block<R, 1>(0, c).dot(hess_a);
       }
     }
   }
-  b->Qx.noalias() = terms.Q * b->x;
   value += terms.kappa * (0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x));
-  b->g = terms.kappa * (b->Qx - terms.tau);
-  b->g.noalias() += terms.A.transpose() * b->grad_u;
   return value;
 }
 
@@ -279,6 +321,10 @@ NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& op
   const double alpha = options.armijo_fraction;
   const double full_step_decrement = (1.0 - 2.0 * alpha) / 4.0;
   NewtonReport report;
+  FindSupports<D>(terms, b);
+  MultiplySupported<D>(*b, b->x, &b->u);
+  b->u += terms.e;
+  b->Qx.noalias() = terms.Q * b->x;
   for (int iteration = 0;; ++iteration) {
     report.value = Evaluate<D>(terms, b);
     if (!std::isfinite(report.value) || !b->g.allFinite()) {
@@ -289,13 +335,12 @@ NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& op
       report.exit = NewtonExit::kNegativeLastCoordinate;
       return report;
     }
-    b->llt.compute(b->H);
-    if (b->llt.info() != Eigen::Success) {
+    if (!FactorCholesky(&b->H)) {
       report.exit = NewtonExit::kNumericalFailure;
       return report;
     }
     b->dx = -b->g;
-    b->llt.solveInPlace(b->dx);
+    SolveCholesky(b->H, &b->dx);
     const double decrement_sq = -b->g.dot(b->dx);
     report.decrement = 0.5 * decrement_sq;
     if (!std::isfinite(decrement_sq)) {
@@ -311,7 +356,7 @@ NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& op
       return report;
     }
     // Backtracking on t ↦ F(x + t Δx); the quadratic part is expanded in t.
-    b->Adx.noalias() = terms.A * b->dx;
+    MultiplySupported<D>(*b, b->dx, &b->Adx);
     b->Qdx.noalias() = terms.Q * b->dx;
     const double quadratic = 0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x);
     const double slope = b->dx.dot(b->Qx) - terms.tau.dot(b->dx);
@@ -333,7 +378,10 @@ NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& op
       report.exit = NewtonExit::kLineSearchFailed;
       return report;
     }
+    // The accepted trial point: u = A x + e and Q x follow x along the step.
     b->x += t * b->dx;
+    b->u = b->u_trial;
+    b->Qx += t * b->Qdx;
     ++*steps;
   }
 }
@@ -412,12 +460,10 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
 
   // Start: the best strictly feasible one of v = Q⁻¹τ (where ½ vᵀQv − τᵀv = −½ τᵀv), v = 0 and
   // the caller's guess.
-  b.llt.compute(problem.Q);
-  if (b.llt.info() != Eigen::Success) {
-    throw io::InputError("", "Q", "a symmetric positive definite matrix");
-  }
+  b.H.triangularView<Eigen::Lower>() = problem.Q;
+  if (!FactorCholesky(&b.H)) throw io::InputError("", "Q", "a symmetric positive definite matrix");
   b.x = problem.tau;
-  b.llt.solveInPlace(b.x);
+  SolveCholesky(b.H, &b.x);
   b.u_trial.noalias() = problem.Jc * b.x;
   b.u_trial += w->e;
   const double free_value =
@@ -501,28 +547,42 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
   const int n_c = problem.num_contacts();
   const int k = static_cast<int>(tangent.dtau.cols());
   const NewtonBuffers& b = w->main;
-  w->Z.resize(R * n_c, k);
-  w->Y.resize(R * n_c, k);
   out->dv.resize(n, k);
   out->dlambda.resize(R * n_c, k);
-  // Z = ∂Jc/∂p v* + [∂φ/∂p / h; 0], the explicit part of ∂u/∂p.
-  w->Z.setZero();
-  for (int i = 0; i < n_c; ++i) w->Z.row(R * i) = tangent.dphi.row(i) / problem.h;
-  for (int c = 0; c < static_cast<int>(tangent.dJc.size()); ++c) {
-    w->Z.col(c).noalias() += tangent.dJc[c] * b.x;
-  }
-  // H ∂v/∂p = κ ∂τ/∂p − Jcᵀ blockdiag(∇²ψ) Z − (∂Jc/∂p)ᵀ ∇ψ.
-  MultiplyBlockDiagonal<D>(b.hess_u, w->Z, &w->Y);
+  // Jcᵀ W = (W Jc)ᵀ: W is symmetric.
+  MultiplyBlockDiagonal<D>(b.hess_u, problem.Jc, &w->WJc);
+  // H ∂v/∂p = κ ∂τ/∂p − (W Jc)ᵀ Z − (∂Jc/∂p)ᵀ ∇ψ, Z = ∂Jc/∂p v* + [∂φ/∂p / h; 0] the explicit
+  // part of ∂u/∂p. Without ∂Jc/∂p, Z has only normal rows: (W Jc)ᵀ Z = (W Jc)_nᵀ ∂φ/∂p / h.
   out->dv = w->kappa * tangent.dtau;
-  out->dv.noalias() -= problem.Jc.transpose() * w->Y;
-  for (int c = 0; c < static_cast<int>(tangent.dJc.size()); ++c) {
-    out->dv.col(c).noalias() -= tangent.dJc[c].transpose() * b.grad_u;
+  const bool normal_only = tangent.dJc.empty();
+  if (normal_only) {
+    for (int i = 0; i < n_c; ++i) w->WJc_normal.row(i) = w->WJc.row(R * i) / problem.h;
+    out->dv.noalias() -= w->WJc_normal.transpose() * tangent.dphi;
+  } else {
+    w->Z.resize(R * n_c, k);
+    w->Y.resize(R * n_c, k);
+    w->Z.setZero();
+    for (int i = 0; i < n_c; ++i) w->Z.row(R * i) = tangent.dphi.row(i) / problem.h;
+    for (int c = 0; c < k; ++c) {
+      w->Z.col(c).noalias() += tangent.dJc[c] * b.x;
+      out->dv.col(c).noalias() -= tangent.dJc[c].transpose() * b.grad_u;
+    }
+    out->dv.noalias() -= w->WJc.transpose() * w->Z;
   }
-  b.llt.solveInPlace(out->dv);
-  // ∂f/∂p = −(1/κ) blockdiag(∇²ψ) ∂u/∂p; ∂λ/∂p scales the normal rows by μ.
-  w->Z.noalias() += problem.Jc * out->dv;
-  MultiplyBlockDiagonal<D>(b.hess_u, w->Z, &w->Y);
-  out->dlambda = (-1.0 / w->kappa) * w->Y;
+  SolveCholesky(b.H, &out->dv);
+  // ∂f/∂p = −(1/κ) W ∂u/∂p = −(1/κ) (W Jc ∂v/∂p + W Z); ∂λ/∂p scales the normal rows by μ. Without
+  // ∂Jc/∂p, W_i Z_i = (column 0 of W_i) ∂φ_i/∂p / h.
+  out->dlambda.noalias() = w->WJc * out->dv;
+  if (normal_only) {
+    for (int i = 0; i < n_c; ++i) {
+      out->dlambda.template middleRows<R>(R * i).noalias() +=
+          b.hess_u.col(R * i) * (tangent.dphi.row(i) / problem.h);
+    }
+  } else {
+    MultiplyBlockDiagonal<D>(b.hess_u, w->Z, &w->Y);
+    out->dlambda += w->Y;
+  }
+  out->dlambda *= -1.0 / w->kappa;
   for (int i = 0; i < n_c; ++i) out->dlambda.row(R * i) *= problem.mu(i);
 }
 
@@ -540,6 +600,9 @@ double EvaluateObjective(const StepProblem& problem, ConeModel cone, double kapp
   b.u_trial = problem.Jc * v + e;
   if (BarrierSum<D>(terms, b.u_trial) == kInf) return kInf;
   b.x = v;
+  b.u = b.u_trial;
+  b.Qx.noalias() = problem.Q * v;
+  FindSupports<D>(terms, &b);
   const double value = Evaluate<D>(terms, &b) + ObjectiveOffset(problem, cone);
   if (gradient != nullptr) *gradient = b.g;
   if (hessian != nullptr) *hessian = b.H.selfadjointView<Eigen::Lower>();
@@ -572,13 +635,17 @@ void ValidateOptions(const BarrierOptions& options) {
   Require(options.phase1_tol > 0.0, "phase1_tol", "a positive tolerance");
 }
 
+// Whether every entry is finite: x · 0 is 0 for finite x and NaN otherwise (a vectorized sum,
+// unlike Eigen's allFinite).
+bool AllFinite(const Eigen::MatrixXd& m) { return (m.array() * 0.0).sum() == 0.0; }
+
 void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tangent) {
   const auto k = tangent.dtau.cols();
-  Require(tangent.dtau.rows() == problem.num_velocities() && tangent.dtau.allFinite(), "dtau", [&] {
+  Require(tangent.dtau.rows() == problem.num_velocities() && AllFinite(tangent.dtau), "dtau", [&] {
     return "a finite matrix with " + std::to_string(problem.num_velocities()) + " rows";
   });
   Require(tangent.dphi.rows() == problem.num_contacts() && tangent.dphi.cols() == k &&
-              tangent.dphi.allFinite(),
+              AllFinite(tangent.dphi),
           "dphi", [&] {
             return "a finite " + std::to_string(problem.num_contacts()) + "x" + std::to_string(k) +
                    " matrix (one column per parameter, as dtau)";
@@ -586,7 +653,7 @@ void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tange
   Require(tangent.dJc.empty() || static_cast<Eigen::Index>(tangent.dJc.size()) == k, "dJc",
           [&] { return "empty or " + std::to_string(k) + " matrices (one per parameter)"; });
   for (const Eigen::MatrixXd& dJ : tangent.dJc) {
-    Require(dJ.rows() == problem.Jc.rows() && dJ.cols() == problem.Jc.cols() && dJ.allFinite(),
+    Require(dJ.rows() == problem.Jc.rows() && dJ.cols() == problem.Jc.cols() && AllFinite(dJ),
             "dJc", "finite matrices shaped like Jc");
   }
 }

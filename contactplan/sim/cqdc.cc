@@ -289,19 +289,41 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   }
   if (!Differentiate(tangent_, &derivatives_)) return;
 
-  // Embed the decision-variable derivatives into v (zero object rows when frozen).
-  dv_u_full_.setZero(nv, nr);
-  dv_u_full_.bottomRows(num_decision_) = derivatives_.dv.leftCols(nr);
-  result_.B.noalias() = D_v_ * dv_u_full_;
-  result_.dlambda_du = derivatives_.dlambda.leftCols(nr);
-
+  // D_q, D_v, E and E⁺ are block diagonal: one block per object (its q rows, its q or v columns)
+  // and, on the robot, D_q = E = E⁺ = I and D_v = h I. With ∂v/∂(u, δ) (zero object rows when
+  // the objects are frozen), per row block
+  //   B = D_v ∂v/∂u,   X = D_q E + D_v ∂v/∂δ   (n_q × n_v),
+  // and A = X E⁺ per column block: the columns of object o are X's v_o columns times E⁺_oo.
+  const Eigen::MatrixXd& dv = derivatives_.dv;
+  result_.B.resize(nq, nr);
+  result_.A.resize(nq, nq);
+  result_.B.bottomRows(nr) = h * dv.bottomLeftCorner(nr, nr);
+  dq_ddelta_.bottomRows(nr) = h * dv.bottomRightCorner(nr, nv);
+  dq_ddelta_.bottomRightCorner(nr, nr).diagonal().array() += 1.0;
   model_->ConfigurationJacobian(q, E_);
   model_->ConfigurationJacobianInverse(q, E_inv_);
-  dv_q_full_.setZero(nv, nv);
-  dv_q_full_.bottomRows(num_decision_) = derivatives_.dv.rightCols(nv);
-  dq_ddelta_.noalias() = D_q_ * E_;
-  dq_ddelta_.noalias() += D_v_ * dv_q_full_;
-  result_.A.noalias() = dq_ddelta_ * E_inv_;
+  for (const model::ObjectInfo& object : model_->objects()) {
+    const int iq = object.q_index, iv = object.v_index, nq_o = object.nq, nv_o = object.nv;
+    auto B_o = result_.B.middleRows(iq, nq_o);
+    auto X_o = dq_ddelta_.middleRows(iq, nq_o);
+    if (frozen_objects_) {
+      B_o.setZero();
+      X_o.setZero();
+    } else {
+      const auto D_v_oo = D_v_.block(iq, iv, nq_o, nv_o);
+      B_o.noalias() = D_v_oo.lazyProduct(dv.block(iv, 0, nv_o, nr));
+      X_o.noalias() = D_v_oo.lazyProduct(dv.block(iv, nr, nv_o, nv));
+    }
+    X_o.middleCols(iv, nv_o).noalias() +=
+        D_q_.block(iq, iq, nq_o, nq_o).lazyProduct(E_.block(iq, iv, nq_o, nv_o));
+  }
+  result_.A.rightCols(nr) = dq_ddelta_.rightCols(nr);
+  for (const model::ObjectInfo& object : model_->objects()) {
+    result_.A.middleCols(object.q_index, object.nq).noalias() =
+        dq_ddelta_.middleCols(object.v_index, object.nv)
+            .lazyProduct(E_inv_.block(object.v_index, object.q_index, object.nv, object.nq));
+  }
+  result_.dlambda_du = derivatives_.dlambda.leftCols(nr);
   result_.has_derivatives = true;
 }
 

@@ -123,7 +123,7 @@ class CqdcSimulator {
   StepResult result_;
   std::vector<mjtNum> jacp_;  // 3 × nv_mj subtree-COM Jacobian.
   // Derivative scratch.
-  Eigen::MatrixXd M_, D_q_, D_v_, E_, E_inv_, dq_ddelta_, dv_u_full_, dv_q_full_;
+  Eigen::MatrixXd M_, D_q_, D_v_, E_, E_inv_, dq_ddelta_;
   StepProblemTangent tangent_;  // Columns: u (n_r), then δ (n_v).
   StepDerivatives derivatives_;
 };

@@ -18,6 +18,13 @@ void Require(bool condition, const char* field, const Message& expected) {
   if (!condition) throw io::InputError("", field, expected());
 }
 
+// Whether every entry is finite: x · 0 is 0 for finite x and NaN otherwise (a vectorized sum,
+// unlike Eigen's allFinite).
+template <typename Derived>
+bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
+  return (m.array() * 0.0).sum() == 0.0;
+}
+
 }  // namespace
 
 void ValidateStepProblem(const StepProblem& problem) {
@@ -25,23 +32,31 @@ void ValidateStepProblem(const StepProblem& problem) {
   const int n_c = problem.num_contacts();
   Require(problem.tangent_dim == 1 || problem.tangent_dim == 2, "tangent_dim",
           [&] { return "1 (planar) or 2 (3D), got " + std::to_string(problem.tangent_dim); });
-  Require(problem.tau.allFinite(), "tau", "finite entries");
+  Require(AllFinite(problem.tau), "tau", "finite entries");
   Require(problem.Q.rows() == n_v && problem.Q.cols() == n_v, "Q",
           [&] { return "a " + std::to_string(n_v) + "x" + std::to_string(n_v) + " matrix"; });
-  Require(problem.Q.allFinite(), "Q", "finite entries");
-  Require((problem.Q - problem.Q.transpose()).norm() <=
-              Eigen::NumTraits<double>::dummy_precision() * problem.Q.norm(),
-          "Q", "a symmetric matrix");
+  Require(AllFinite(problem.Q), "Q", "finite entries");
+  // ‖Q − Qᵀ‖_F ≤ ε ‖Q‖_F, with ‖Q − Qᵀ‖²_F = 2 Σ_{i>j} (Q_ij − Q_ji)² (no temporary).
+  double asymmetry = 0.0;
+  for (int j = 0; j < n_v; ++j) {
+    for (int i = j + 1; i < n_v; ++i) {
+      const double difference = problem.Q(i, j) - problem.Q(j, i);
+      asymmetry += difference * difference;
+    }
+  }
+  Require(
+      std::sqrt(2.0 * asymmetry) <= Eigen::NumTraits<double>::dummy_precision() * problem.Q.norm(),
+      "Q", "a symmetric matrix");
   Require(
       problem.Jc.rows() == n_c * problem.rows_per_contact() && problem.Jc.cols() == n_v, "Jc", [&] {
         return "a " + std::to_string(n_c * problem.rows_per_contact()) + "x" + std::to_string(n_v) +
                " matrix (" + std::to_string(problem.rows_per_contact()) + " rows per contact)";
       });
-  Require(problem.Jc.allFinite(), "Jc", "finite entries");
-  Require(problem.phi.allFinite(), "phi", "finite entries");
+  Require(AllFinite(problem.Jc), "Jc", "finite entries");
+  Require(AllFinite(problem.phi), "phi", "finite entries");
   Require(problem.mu.size() == n_c, "mu",
           [&] { return std::to_string(n_c) + " entries (one per contact)"; });
-  Require(problem.mu.allFinite() && (n_c == 0 || problem.mu.minCoeff() > 0.0), "mu",
+  Require(AllFinite(problem.mu) && (n_c == 0 || problem.mu.minCoeff() > 0.0), "mu",
           "finite positive friction coefficients");
   Require(std::isfinite(problem.h) && problem.h > 0.0, "h", "a finite positive time step");
 }

@@ -196,6 +196,9 @@ struct ConicSolver::Impl {
   void MulA(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void MulAt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   bool FactorKkt();
+  // NT scaling at (s, z) and the KKT factorization, then the time limit: false with *status set
+  // (numerical error, time limit) when the iteration has to stop.
+  bool ScaleAndFactor(SolveStatus* status);
   void SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorXd& bz, Eigen::VectorXd* ox,
                 Eigen::VectorXd* oz);
   void InfeasibleDirection();
@@ -450,6 +453,18 @@ void ConicSolver::Impl::MulAt(const Eigen::VectorXd& v, Eigen::VectorXd* out) co
   }
 }
 
+bool ConicSolver::Impl::ScaleAndFactor(SolveStatus* status) {
+  if (!cones.UpdateScaling(s, z) || !FactorKkt()) {
+    *status = SolveStatus::kNumericalError;
+    return false;
+  }
+  if (Elapsed() > opt.time_limit_s) {
+    *status = SolveStatus::kTimeLimit;
+    return false;
+  }
+  return true;
+}
+
 bool ConicSolver::Impl::FactorKkt() {
   KktRegularization r = reg;
   for (int attempt = 0; attempt < 4; ++attempt) {
@@ -687,14 +702,7 @@ SolveStatus ConicSolver::Impl::IterateEmbedding(int* iter) {
   double alpha = 0.0;
   for (int k = 0;; ++k, ++*iter) {
     if (TerminationTest(k, alpha, &status)) break;
-    if (!cones.UpdateScaling(s, z) || !FactorKkt()) {
-      status = SolveStatus::kNumericalError;
-      break;
-    }
-    if (Elapsed() > opt.time_limit_s) {
-      status = SolveStatus::kTimeLimit;
-      break;
-    }
+    if (!ScaleAndFactor(&status)) break;
     // Constant system and the τ-denominator −‖x1 − x/τ‖²_P − ‖W z1‖² − κ/τ.
     rhs_x = -chat;
     SolveKkt(rhs_x, bhat, &x1, &z1);
@@ -851,14 +859,7 @@ SolveStatus ConicSolver::Impl::IterateInfeasible(int* iter) {
       status = SolveStatus::kNumericalError;  // Diverging: (P) or (D) is likely infeasible.
       break;
     }
-    if (!cones.UpdateScaling(s, z) || !FactorKkt()) {
-      status = SolveStatus::kNumericalError;
-      break;
-    }
-    if (Elapsed() > opt.time_limit_s) {
-      status = SolveStatus::kTimeLimit;
-      break;
-    }
+    if (!ScaleAndFactor(&status)) break;
     const double mu = s.dot(z) / nu;
     // Predictor (σ = 0), primal and dual step lengths to the boundary.
     cones.LambdaSquared(&d_s);

@@ -77,19 +77,7 @@ ConicProblem MixedProblem(unsigned seed) {
 
 class ConicDerivativeBothPaths : public ::testing::TestWithParam<KktMethod> {};
 
-INSTANTIATE_TEST_SUITE_P(Kkt, ConicDerivativeBothPaths,
-                         ::testing::Values(KktMethod::kDense, KktMethod::kSparse,
-                                           KktMethod::kNormalEquations),
-                         [](const auto& info) {
-                           switch (info.param) {
-                             case KktMethod::kDense:
-                               return "Dense";
-                             case KktMethod::kSparse:
-                               return "Sparse";
-                             default:
-                               return "NormalEquations";
-                           }
-                         });
+INSTANTIATE_TEST_SUITE_P(Kkt, ConicDerivativeBothPaths, testing::kAllKkt, testing::KktName);
 
 TEST_P(ConicDerivativeBothPaths, ForwardMatchesCentralFiniteDifferences) {
   for (unsigned seed = 1; seed <= 3; ++seed) {

@@ -18,28 +18,11 @@ using testing::ExpectPrimalInfeasibleCertificate;
 using testing::InfeasibleLp;
 using testing::Sparse;
 using testing::SparseUpper;
-
-SolverOptions WithKkt(KktMethod method) {
-  SolverOptions o;
-  o.kkt_method = method;
-  return o;
-}
+using testing::WithKkt;
 
 class ConicSolverBothPaths : public ::testing::TestWithParam<KktMethod> {};
 
-INSTANTIATE_TEST_SUITE_P(Kkt, ConicSolverBothPaths,
-                         ::testing::Values(KktMethod::kDense, KktMethod::kSparse,
-                                           KktMethod::kNormalEquations),
-                         [](const auto& info) {
-                           switch (info.param) {
-                             case KktMethod::kDense:
-                               return "Dense";
-                             case KktMethod::kSparse:
-                               return "Sparse";
-                             default:
-                               return "NormalEquations";
-                           }
-                         });
+INSTANTIATE_TEST_SUITE_P(Kkt, ConicSolverBothPaths, testing::kAllKkt, testing::KktName);
 
 // max x1 + x2 s.t. x1 + 2x2 ≤ 4, 3x1 + x2 ≤ 6, x ≥ 0: optimum at (8/5, 6/5), value 14/5.
 ConicProblem SmallLp() {

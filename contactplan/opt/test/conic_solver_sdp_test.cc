@@ -15,12 +15,7 @@ namespace {
 
 using testing::ExpectOptimal;
 using testing::Sparse;
-
-SolverOptions WithKkt(KktMethod method) {
-  SolverOptions o;
-  o.kkt_method = method;
-  return o;
-}
+using testing::WithKkt;
 
 // A point in the interior of `cones` (zero-cone rows 0).
 Eigen::VectorXd Interior(const ConeSpec& cones, std::mt19937* rng) {

@@ -11,12 +11,35 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "contactplan/opt/conic_problem.h"
 #include "contactplan/opt/conic_solver.h"
 
 namespace contactplan::opt::testing {
+
+// Default options with the given KKT path.
+inline SolverOptions WithKkt(KktMethod method) {
+  SolverOptions o;
+  o.kkt_method = method;
+  return o;
+}
+
+// Every KKT path, and their test-name suffixes (INSTANTIATE_TEST_SUITE_P(Kkt, Suite, kAllKkt,
+// KktName)).
+inline const auto kAllKkt =
+    ::testing::Values(KktMethod::kDense, KktMethod::kSparse, KktMethod::kNormalEquations);
+inline std::string KktName(const ::testing::TestParamInfo<KktMethod>& info) {
+  switch (info.param) {
+    case KktMethod::kDense:
+      return "Dense";
+    case KktMethod::kSparse:
+      return "Sparse";
+    default:
+      return "NormalEquations";
+  }
+}
 
 inline Eigen::SparseMatrix<double> Sparse(const Eigen::MatrixXd& M) {
   Eigen::SparseMatrix<double> S = M.sparseView(0.0, 0.0);

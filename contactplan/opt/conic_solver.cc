@@ -215,6 +215,9 @@ struct ConicSolver::Impl {
   bool TerminationTest(int iter, double alpha, SolveStatus* status);
   // The stopping rule's residual tests on the solution as Finalize reports it.
   bool UserResidualsWithin(double pres_scale, double dres_scale);
+  // r.x, r.s, r.y = the iterate x/τ, s/τ, z/τ in the problem's coordinates (equilibration undone,
+  // rotated cones mapped back).
+  void UnscaleIterate(SolveResult* r) const;
   SolveStatus IterateEmbedding(int* iter);
   void InfeasibleStart();
   void InfeasibleNewtonStep();
@@ -957,13 +960,17 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
   return result;
 }
 
+void ConicSolver::Impl::UnscaleIterate(SolveResult* r) const {
+  r->x.array() = D.array() * x.array() / tau;
+  r->s.array() = s.array() / (E.array() * tau);
+  ApplyRotation(&r->s);
+  r->y.array() = E.array() * z.array() / (cs * tau);
+  ApplyRotation(&r->y);
+}
+
 bool ConicSolver::Impl::UserResidualsWithin(double pres_scale, double dres_scale) {
   SolveResult& r = result;
-  r.x.array() = D.array() * x.array() / tau;
-  r.s.array() = s.array() / (E.array() * tau);
-  ApplyRotation(&r.s);
-  r.y.array() = E.array() * z.array() / (cs * tau);
-  ApplyRotation(&r.y);
+  UnscaleIterate(&r);
   orig_n.noalias() = orig.P.selfadjointView<Eigen::Upper>() * r.x;
   orig_n += orig.c;
   orig_n.noalias() += orig.A.transpose() * r.y;
@@ -1006,11 +1013,7 @@ void ConicSolver::Impl::Finalize(SolveStatus status, int iterations, double seco
     r.dual_residual = std::max(InfNorm(orig_n), InfNorm(orig_m));
     return;
   }
-  r.x.array() = D.array() * x.array() / tau;
-  r.s.array() = s.array() / (E.array() * tau);
-  ApplyRotation(&r.s);
-  r.y.array() = E.array() * z.array() / (cs * tau);
-  ApplyRotation(&r.y);
+  UnscaleIterate(&r);
   orig_n.noalias() = orig.P.selfadjointView<Eigen::Upper>() * r.x;
   const double quad = 0.5 * r.x.dot(orig_n);
   r.primal_objective = quad + orig.c.dot(r.x);

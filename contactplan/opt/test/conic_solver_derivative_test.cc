@@ -11,6 +11,7 @@ namespace contactplan::opt {
 namespace {
 
 using testing::InfeasibleLp;
+using testing::SmallLp;
 using testing::Sparse;
 using testing::SparseUpper;
 
@@ -132,13 +133,7 @@ TEST_P(ConicDerivativeBothPaths, AdjointIsTheTransposeOfForward) {
 // At the LP vertex x* = A_act⁻¹ b_act: ∂x*/∂b_0 = A_act⁻¹ e_0 = (−1/5, 3/5), and y, s of the
 // inactive rows do not move.
 TEST_P(ConicDerivativeBothPaths, LpVertexMovesWithTheActiveRightHandSide) {
-  ConicProblem pr;
-  pr.c = Eigen::Vector2d(-1.0, -1.0);
-  Eigen::MatrixXd A(4, 2);
-  A << 1, 2, 3, 1, -1, 0, 0, -1;
-  pr.A = Sparse(A);
-  pr.b = Eigen::Vector4d(4.0, 6.0, 0.0, 0.0);
-  pr.cones.nonnegative = 4;
+  const ConicProblem pr = SmallLp();
   ConicSolver solver;
   solver.Setup(pr, TightOptions(GetParam()));
   ASSERT_EQ(solver.Solve().status, SolveStatus::kSolved);

@@ -16,6 +16,7 @@ using testing::ExpectDualInfeasibleCertificate;
 using testing::ExpectOptimal;
 using testing::ExpectPrimalInfeasibleCertificate;
 using testing::InfeasibleLp;
+using testing::SmallLp;
 using testing::Sparse;
 using testing::SparseUpper;
 using testing::WithKkt;
@@ -23,18 +24,6 @@ using testing::WithKkt;
 class ConicSolverBothPaths : public ::testing::TestWithParam<KktMethod> {};
 
 INSTANTIATE_TEST_SUITE_P(Kkt, ConicSolverBothPaths, testing::kAllKkt, testing::KktName);
-
-// max x1 + x2 s.t. x1 + 2x2 ≤ 4, 3x1 + x2 ≤ 6, x ≥ 0: optimum at (8/5, 6/5), value 14/5.
-ConicProblem SmallLp() {
-  ConicProblem pr;
-  pr.c = Eigen::Vector2d(-1.0, -1.0);
-  Eigen::MatrixXd A(4, 2);
-  A << 1, 2, 3, 1, -1, 0, 0, -1;
-  pr.A = Sparse(A);
-  pr.b = Eigen::Vector4d(4.0, 6.0, 0.0, 0.0);
-  pr.cones.nonnegative = 4;
-  return pr;
-}
 
 TEST_P(ConicSolverBothPaths, LpReachesTheVertexOptimum) {
   const ConicProblem pr = SmallLp();

@@ -52,6 +52,18 @@ inline Eigen::SparseMatrix<double> SparseUpper(const Eigen::MatrixXd& M) {
   return Sparse(U);
 }
 
+// max x1 + x2 s.t. x1 + 2x2 ≤ 4, 3x1 + x2 ≤ 6, x ≥ 0: optimum at (8/5, 6/5), value 14/5.
+inline ConicProblem SmallLp() {
+  ConicProblem pr;
+  pr.c = Eigen::Vector2d(-1.0, -1.0);
+  Eigen::MatrixXd A(4, 2);
+  A << 1, 2, 3, 1, -1, 0, 0, -1;
+  pr.A = Sparse(A);
+  pr.b = Eigen::Vector4d(4.0, 6.0, 0.0, 0.0);
+  pr.cones.nonnegative = 4;
+  return pr;
+}
+
 // Smallest eigenvalue of each cone block of u (as the problem's ConeSpec lays it out), minimum
 // over all cones; the zero cone is skipped. Rotated: min(t1, t2, t1 + t2 − √((t1 − t2)² + 2‖u‖²)).
 inline double ConeMinEigenvalue(const ConeSpec& k, const Eigen::VectorXd& u) {

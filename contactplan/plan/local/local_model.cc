@@ -52,6 +52,14 @@ double LocalModel::ConeMargin(const Eigen::VectorXd& du) const {
   return margin;
 }
 
+bool LocalModel::ConeImpliedByTrustRegion(int i, double epsilon) const {
+  const int rows = 1 + tangent_dim;
+  const auto lambda = lambda_bar.segment(rows * i, rows);
+  const auto B = B_lambda.middleRows(rows * i, rows);
+  return lambda(0) - B.row(0).norm() * epsilon >=
+         lambda.tail(tangent_dim).norm() + B.bottomRows(tangent_dim).norm() * epsilon;
+}
+
 bool LocalModel::InMotionSet(const Eigen::VectorXd& du, double epsilon, double tolerance) const {
   if (du.norm() > epsilon * (1.0 + tolerance)) return false;
   return !cone_constraints || ConeMargin(du) >= -tolerance;

@@ -62,6 +62,11 @@ struct LocalModel {
   // min over contacts of λ_0 − ‖λ_1:d‖ for λ = λ̄ + B_λ δu (+∞ without contacts): ≥ 0 inside the
   // friction cones.
   double ConeMargin(const Eigen::VectorXd& du) const;
+  // Whether ‖δu‖ ≤ ε alone keeps contact i's λ̄_i + B_λ,i δu in its cone (the cone constraint is
+  // then redundant in the motion set): with B_0 the normal row and B_t the tangent rows of B_λ,i,
+  //   λ̄_0 − ‖B_0‖ ε ≥ ‖λ̄_t‖ + ‖B_t‖_F ε   (‖B_t‖₂ ≤ ‖B_t‖_F),
+  // typical of contacts far from touching (small λ̄ and B_λ).
+  bool ConeImpliedByTrustRegion(int i, double epsilon) const;
   // ‖δu‖ ≤ ε and, for kMotionSet, ConeMargin(δu) ≥ −tolerance.
   bool InMotionSet(const Eigen::VectorXd& du, double epsilon, double tolerance = 1e-9) const;
 };

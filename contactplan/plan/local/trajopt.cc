@@ -184,6 +184,7 @@ opt::ConicProblem BuildTrajoptSubproblem(
     if (!local.valid || !local.cone_constraints) continue;
     const int rows = 1 + local.tangent_dim;
     for (int i = 0; i < local.num_contacts(); ++i) {
+      if (local.ConeImpliedByTrustRegion(i, trust_radius)) continue;
       AddBlock(&A, row, du(t), local.B_lambda.middleRows(rows * i, rows), -1.0);
       for (int k = 0; k < rows; ++k) b.push_back(local.lambda_bar[rows * i + k]);
       problem.cones.second_order.push_back(rows);

@@ -21,6 +21,8 @@
 //        (ε, δu_t) ∈ Q^{1+n_r}             (‖δu_t‖ ≤ ε)          second-order cones
 //        λ̄_t,i + B_λ,t,i δu_t ∈ Q^{1+d}    (motion set only)      second-order cones,
 //
+// (a contact's cone is left out when ‖δu_t‖ ≤ ε already implies it: λ̄_0 − ‖B_λ,0‖ ε ≥ ‖λ̄_t‖ +
+// ‖B_λ,t‖ ε, typical of contacts that are far from touching),
 // J_lin being J with r(q_t) replaced by r(q̄_t) + C_t δq_t and u_t by ū_t + δu_t (the model is exact
 // at δ = 0: its constant terms are the rollout's q̄_{t+1}). The candidate ū + δu is rolled out; with
 // the actual decrease ΔJ = J(ū) − J(ū + δu) and the predicted one ΔJ_pred = J(ū) − J_lin(δ),

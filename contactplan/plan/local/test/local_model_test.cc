@@ -7,6 +7,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
+#include <limits>
+#include <random>
 #include <vector>
 
 #include "contactplan/opt/conic_solver.h"
@@ -84,6 +87,67 @@ TEST(MotionSet, SmoothedImpulsesAreStrictlyInsideTheCones) {
   ASSERT_TRUE(local.valid) << local.status;
   ASSERT_GT(local.num_contacts(), 0);
   EXPECT_GT(local.ConeMargin(Eigen::VectorXd::Zero(model->nq_r())), 0.0);
+}
+
+// The cones the subproblem leaves out (LocalModel::ConeImpliedByTrustRegion) hold for every δu in
+// the trust region: checked along the directions that shrink λ_0 and grow λ_t fastest and on 2000
+// random δu on and inside the sphere ‖δu‖ = ε, on the Allegro start, where some contacts press
+// and the links farther away do not.
+TEST(MotionSet, ConesLeftOutAreImpliedByTheTrustRegion) {
+  const auto model = LoadTask("allegro_hand_ball");
+  Eigen::VectorXd u = model->u_start();
+  u.array() += 0.02;
+  LocalModelBuilder builder(model, LocalModelOptions{LocalModelKind::kMotionSet, {}});
+  const LocalModel local = builder.Build(model->q_start(), u, 1000.0);
+  ASSERT_TRUE(local.valid) << local.status;
+  const int rows = 1 + local.tangent_dim;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  // Several ε, so that contacts near the criterion's boundary are left out at some of them.
+  for (double epsilon : {0.05, 0.02, 0.01, 0.005}) {
+    int implied = 0, kept = 0;
+    for (int i = 0; i < local.num_contacts(); ++i) {
+      if (!local.ConeImpliedByTrustRegion(i, epsilon)) {
+        ++kept;
+        continue;
+      }
+      ++implied;
+      // The directions that shrink λ_0 and grow λ_t fastest (and their sums), then random ones.
+      const Eigen::MatrixXd B = local.B_lambda.middleRows(rows * i, rows);
+      const Eigen::VectorXd b_0 = -B.row(0).transpose().normalized();
+      const Eigen::JacobiSVD<Eigen::MatrixXd> svd(B.bottomRows(rows - 1), Eigen::ComputeThinV);
+      const Eigen::VectorXd v_1 = svd.matrixV().col(0);
+      std::vector<Eigen::VectorXd> directions = {b_0, v_1, -v_1, b_0 + v_1, b_0 - v_1};
+      for (int k = 0; k < 2000; ++k) {
+        Eigen::VectorXd d(model->nq_r());
+        for (int j = 0; j < d.size(); ++j) d[j] = normal(rng);
+        directions.push_back(d.normalized() * (k % 2 == 0 ? 1.0 : uniform(rng)));
+      }
+      double min_margin = std::numeric_limits<double>::infinity();
+      for (const Eigen::VectorXd& d : directions) {
+        const Eigen::VectorXd du = epsilon * d / std::max(1.0, d.norm());
+        const Eigen::VectorXd lambda = local.PredictLambda(du).segment(rows * i, rows);
+        min_margin = std::min(min_margin, lambda(0) - lambda.tail(rows - 1).norm());
+      }
+      EXPECT_GE(min_margin, 0.0) << "contact " << i << " left out at epsilon " << epsilon
+                                 << " but its cone can be left";
+    }
+    EXPECT_GT(implied, 0) << "no cone left out at epsilon " << epsilon
+                          << ": the test shows nothing";
+    EXPECT_GT(kept, 0) << "every cone left out at epsilon " << epsilon;
+
+    // The subproblem carries exactly the kept cones next to the trust-region cone.
+    TrajoptOptions options;
+    options.horizon = 1;
+    const ObjectGoal goal(*model);
+    Eigen::SparseMatrix<double> P_cost;
+    Eigen::VectorXd c_cost;
+    const opt::ConicProblem problem =
+        BuildTrajoptSubproblem(*model, goal, options, {local}, {model->q_start(), local.f_bar}, {u},
+                               model->u_start(), epsilon, &P_cost, &c_cost);
+    EXPECT_EQ(static_cast<int>(problem.cones.second_order.size()), 1 + kept);
+  }
 }
 
 // Fixed contact (the pusher pressing the box, smoothed Taylor: no cone constraints) with a trust

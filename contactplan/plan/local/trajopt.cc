@@ -91,8 +91,9 @@ opt::ConicProblem BuildTrajoptSubproblem(
   auto du = [&](int t) { return t * nr; };
   auto dq = [&](int t) { return T * nr + (t - 1) * nq; };  // t = 1 … T.
 
-  // Cost: goal residuals on δq_t, input differences and the proximal term on δu_t.
-  Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n);
+  // Cost: goal residuals on δq_t, input differences and the proximal term on δu_t; P as the
+  // triplets of its upper triangle (duplicates are summed).
+  std::vector<Eigen::Triplet<double>> P_upper;
   Eigen::VectorXd c = Eigen::VectorXd::Zero(n);
   const Eigen::VectorXd& W = goal.weight();
   Eigen::VectorXd r;
@@ -101,25 +102,34 @@ opt::ConicProblem BuildTrajoptSubproblem(
     const double w = t == T ? 1.0 : options.running_weight;
     if (w == 0.0) continue;
     goal.Linearize(q_bar[static_cast<size_t>(t)], &r, &C);
-    P.block(dq(t), dq(t), nq, nq) += 2.0 * w * C.transpose() * W.asDiagonal() * C;
+    const Eigen::MatrixXd block = 2.0 * w * C.transpose() * W.asDiagonal() * C;
+    for (int j = 0; j < nq; ++j) {
+      for (int i = 0; i <= j; ++i) {
+        if (block(i, j) != 0.0) P_upper.emplace_back(dq(t) + i, dq(t) + j, block(i, j));
+      }
+    }
     c.segment(dq(t), nq) += 2.0 * w * C.transpose() * W.cwiseProduct(r);
   }
   const double wu = options.input_weight;
   for (int t = 0; t < T; ++t) {
     const Eigen::VectorXd previous = t == 0 ? u_prev : u_bar[static_cast<size_t>(t - 1)];
     const Eigen::VectorXd delta = u_bar[static_cast<size_t>(t)] - previous;
-    P.block(du(t), du(t), nr, nr).diagonal().array() += 2.0 * wu;
-    c.segment(du(t), nr) += 2.0 * wu * delta;
-    if (t > 0) {
-      P.block(du(t - 1), du(t - 1), nr, nr).diagonal().array() += 2.0 * wu;
-      P.block(du(t - 1), du(t), nr, nr).diagonal().array() -= 2.0 * wu;
-      P.block(du(t), du(t - 1), nr, nr).diagonal().array() -= 2.0 * wu;
-      c.segment(du(t - 1), nr) -= 2.0 * wu * delta;
+    for (int j = 0; j < nr; ++j) {
+      P_upper.emplace_back(du(t) + j, du(t) + j, 2.0 * wu);
+      if (t > 0) {
+        P_upper.emplace_back(du(t - 1) + j, du(t - 1) + j, 2.0 * wu);
+        P_upper.emplace_back(du(t - 1) + j, du(t) + j, -2.0 * wu);
+      }
     }
+    c.segment(du(t), nr) += 2.0 * wu * delta;
+    if (t > 0) c.segment(du(t - 1), nr) -= 2.0 * wu * delta;
   }
-  *P_cost = P.triangularView<Eigen::Upper>().toDenseMatrix().sparseView();
+  P_cost->resize(n, n);
+  P_cost->setFromTriplets(P_upper.begin(), P_upper.end());
   *c_cost = c;
-  P.topLeftCorner(T * nr, T * nr).diagonal().array() += 2.0 * options.proximal_weight;
+  if (options.proximal_weight > 0) {
+    for (int k = 0; k < T * nr; ++k) P_upper.emplace_back(k, k, 2.0 * options.proximal_weight);
+  }
 
   // Constraints, cone by cone: dynamics (zero), joint limits (nonnegative), trust region and
   // motion-set cones (second order).
@@ -194,7 +204,8 @@ opt::ConicProblem BuildTrajoptSubproblem(
   problem.A.resize(row, n);
   problem.A.setFromTriplets(A.begin(), A.end());
   problem.b = Eigen::Map<const Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size()));
-  problem.P = P.triangularView<Eigen::Upper>().toDenseMatrix().sparseView();
+  problem.P.resize(n, n);
+  problem.P.setFromTriplets(P_upper.begin(), P_upper.end());
   problem.c = c;
   return problem;
 }

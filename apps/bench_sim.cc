@@ -96,13 +96,31 @@ int RunSimBench(const SimBenchOptions& options) {
     const double seconds = options.seconds_per_case;
     const int runs = options.min_runs;
 
+    // The smoothed step cold (every call starts from v = 0 or Q⁻¹τ, phase 1 if neither is
+    // strictly feasible) and warm (CqdcOptions::warm_start: the previous call's v*).
     const sim::CqdcOptions smoothed_options = sim::CqdcOptions::FromTask(model->task());
     sim::CqdcSimulator smoothed(model, smoothed_options);
+    const int cold_iterations = smoothed.Step(q, u, true).iterations;
     all_solved &= smoothed.Step(q, u, true).status == sim::StepStatus::kSolved;
     const Timing step = Measure([&]() { smoothed.Step(q, u, false); }, seconds, runs);
-    add(scene, "smoothed_step", step, {{"contacts", smoothed.problem().num_contacts()}});
+    add(scene, "smoothed_step", step,
+        {{"contacts", smoothed.problem().num_contacts()},
+         {"warm_start", false},
+         {"newton_iterations", cold_iterations}});
     const Timing step_derivatives = Measure([&]() { smoothed.Step(q, u, true); }, seconds, runs);
-    add(scene, "smoothed_step_derivatives", step_derivatives);
+    add(scene, "smoothed_step_derivatives", step_derivatives, {{"warm_start", false}});
+    sim::CqdcOptions warm_options = smoothed_options;
+    warm_options.warm_start = true;
+    sim::CqdcSimulator warm(model, warm_options);
+    warm.Step(q, u, true);
+    const sim::StepResult& warm_result = warm.Step(q, u, true);
+    all_solved &= warm_result.status == sim::StepStatus::kSolved;
+    const int warm_iterations = warm_result.iterations;
+    const Timing warm_step = Measure([&]() { warm.Step(q, u, false); }, seconds, runs);
+    add(scene, "smoothed_step_warm", warm_step,
+        {{"warm_start", true}, {"newton_iterations", warm_iterations}});
+    const Timing warm_step_derivatives = Measure([&]() { warm.Step(q, u, true); }, seconds, runs);
+    add(scene, "smoothed_step_derivatives_warm", warm_step_derivatives, {{"warm_start", true}});
 
     sim::CqdcOptions exact_options = smoothed_options;
     exact_options.mode = model::StepMode::kExact;
@@ -115,7 +133,10 @@ int RunSimBench(const SimBenchOptions& options) {
     mjData* d = mj_makeData(m);
     std::vector<double> qpos(static_cast<size_t>(m->nq));
     model->ToQpos(q, qpos.data());
-    auto reset = [&]() {
+    // Restores the state and the command; `cold` also zeroes MuJoCo's warm start (the previous
+    // call's qacc), so that its solver starts from the better of 0 and the unconstrained qacc.
+    auto reset = [&](bool cold) {
+      if (cold) std::fill(d->qacc_warmstart, d->qacc_warmstart + m->nv, 0.0);
       std::copy(qpos.begin(), qpos.end(), d->qpos);
       std::fill(d->qvel, d->qvel + m->nv, 0.0);
       for (int a = 0; a < m->nu; ++a) d->ctrl[a] = 0.0;
@@ -130,14 +151,21 @@ int RunSimBench(const SimBenchOptions& options) {
     };
     const Timing mujoco_step = Measure(
         [&]() {
-          reset();
+          reset(false);
           mj_step(m, d);
         },
         seconds, runs);
-    add(scene, "mujoco_step", mujoco_step);
+    add(scene, "mujoco_step", mujoco_step, {{"warm_start", true}});
+    const Timing mujoco_step_cold = Measure(
+        [&]() {
+          reset(true);
+          mj_step(m, d);
+        },
+        seconds, runs);
+    add(scene, "mujoco_step_cold", mujoco_step_cold, {{"warm_start", false}});
     std::vector<double> A(static_cast<size_t>(2 * m->nv + m->na) * (2 * m->nv + m->na));
     std::vector<double> B(static_cast<size_t>(2 * m->nv + m->na) * std::max(1, m->nu));
-    reset();
+    reset(false);
     mj_forward(m, d);
     const Timing transition_fd = Measure(
         [&]() {
@@ -151,8 +179,14 @@ int RunSimBench(const SimBenchOptions& options) {
     ratios.push_back({{"scene", scene},
                       {"smoothed_step_derivatives_over_mujoco_step",
                        step_derivatives.median_us / mujoco_step.median_us},
+                      {"smoothed_step_derivatives_over_mujoco_step_cold",
+                       step_derivatives.median_us / mujoco_step_cold.median_us},
+                      {"smoothed_step_derivatives_warm_over_mujoco_step",
+                       warm_step_derivatives.median_us / mujoco_step.median_us},
                       {"transition_fd_over_smoothed_step_derivatives",
-                       transition_fd.median_us / step_derivatives.median_us}});
+                       transition_fd.median_us / step_derivatives.median_us},
+                      {"transition_fd_over_smoothed_step_derivatives_warm",
+                       transition_fd.median_us / warm_step_derivatives.median_us}});
 
     // Randomized smoothing, 100 samples of the exact step, on 1 and 2 threads.
     sim::RandomizedSmoother smoother(model, exact_options);

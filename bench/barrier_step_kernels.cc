@@ -13,7 +13,8 @@
 // τ = gravity on the ball + h K_r (u − q_r) with the command 0.05 rad into the ball.
 // Derivative cases: B (∂τ/∂u = [0; h K_r], k = n_u); A and B (also ∂τ/∂q = [0; −h K_r] and
 // ∂φ/∂q = the normal rows of Jc, k = n_v + n_u); A and B with the ∂Jc/∂q term (k dense
-// matrices). Cold: start from v = 0 / Q⁻¹τ; warm: the previous step's v* as guess.
+// matrices); A and B with ∂λ/∂p for the command columns only (the simulator's ∂λ/∂u). Cold: start
+// from v = 0 / Q⁻¹τ; warm: the previous step's v* as guess.
 // Counters: Newton steps, parameters k, active contacts.
 #include <benchmark/benchmark.h>
 
@@ -157,20 +158,25 @@ StepCase Allegro() {
   return c;
 }
 
-enum class Derivatives { kNone, kB, kAB, kABWithDJc };
+// kABDualU: the parameters of kAB with the n_u command columns first and ∂λ/∂p for those only
+// (CqdcSimulator's A, B and ∂λ/∂u).
+enum class Derivatives { kNone, kB, kAB, kABWithDJc, kABDualU };
 
+// Columns: q (n_v, absent for kB), then u (n_u); u first for kABDualU.
 StepProblemTangent MakeTangent(const StepCase& c, Derivatives which) {
   const StepProblem& p = c.problem;
   const int n_v = p.num_velocities(), n_u = static_cast<int>(c.stiffness.size());
   const int n_q = which == Derivatives::kB ? 0 : n_v;
+  const int u_first = which == Derivatives::kABDualU ? 0 : n_q;
+  const int q_first = which == Derivatives::kABDualU ? n_u : 0;
   StepProblemTangent t;
   t.dtau = Eigen::MatrixXd::Zero(n_v, n_q + n_u);
   t.dphi = Eigen::MatrixXd::Zero(p.num_contacts(), n_q + n_u);
-  t.dtau.bottomRightCorner(n_u, n_u).diagonal() = kH * c.stiffness;
+  t.dtau.block(n_v - n_u, u_first, n_u, n_u).diagonal() = kH * c.stiffness;
   if (n_q > 0) {
-    t.dtau.block(n_v - n_u, n_v - n_u, n_u, n_u).diagonal() = -kH * c.stiffness;
+    t.dtau.block(n_v - n_u, q_first + n_v - n_u, n_u, n_u).diagonal() = -kH * c.stiffness;
     for (int i = 0; i < p.num_contacts(); ++i) {
-      t.dphi.row(i).head(n_v) = p.Jc.row(p.rows_per_contact() * i);
+      t.dphi.row(i).segment(q_first, n_v) = p.Jc.row(p.rows_per_contact() * i);
     }
   }
   if (which == Derivatives::kABWithDJc) {
@@ -200,7 +206,9 @@ void RunStep(benchmark::State& state, const StepCase& c, Derivatives which, bool
   for (auto _ : state) {
     SolveBarrierStep(c.problem, c.options, &workspace, &result, v_guess);
     if (which != Derivatives::kNone) {
-      ComputeBarrierStepDerivatives(c.problem, tangent, &workspace, &derivatives);
+      const int num_dual =
+          which == Derivatives::kABDualU ? static_cast<int>(c.stiffness.size()) : -1;
+      ComputeBarrierStepDerivatives(c.problem, tangent, &workspace, &derivatives, num_dual);
       benchmark::DoNotOptimize(derivatives.dv.data());
     }
     benchmark::DoNotOptimize(result.v.data());
@@ -231,8 +239,10 @@ BENCHMARK_CAPTURE(BM_Allegro, step, Derivatives::kNone, false);
 BENCHMARK_CAPTURE(BM_Allegro, step_B, Derivatives::kB, false);
 BENCHMARK_CAPTURE(BM_Allegro, step_AB, Derivatives::kAB, false);
 BENCHMARK_CAPTURE(BM_Allegro, step_AB_dJc, Derivatives::kABWithDJc, false);
+BENCHMARK_CAPTURE(BM_Allegro, step_AB_dlambda_du, Derivatives::kABDualU, false);
 BENCHMARK_CAPTURE(BM_Allegro, warm_step, Derivatives::kNone, true);
 BENCHMARK_CAPTURE(BM_Allegro, warm_step_AB, Derivatives::kAB, true);
+BENCHMARK_CAPTURE(BM_Allegro, warm_step_AB_dlambda_du, Derivatives::kABDualU, true);
 
 }  // namespace
 }  // namespace contactplan::sim

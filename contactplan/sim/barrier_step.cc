@@ -56,6 +56,9 @@ struct BarrierWorkspace::Buffers {
   Eigen::MatrixXd Z, Y;     // Derivative buffers (m × k).
   // W Jc with W = blockdiag(∇²ψ_i) at v* (m × n), and its normal rows divided by h (n_c × n).
   Eigen::MatrixXd WJc, WJc_normal;
+  // W_i Jc_i on the supports of main.A_support (r × n n_c), and transposed derivative buffers:
+  // ∂v/∂p, ∂φ/∂p / h and ∂λ/∂p, k_dual rows each.
+  Eigen::MatrixXd WA, dv_t, dphi_t, dlambda_t;
   // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H).
   bool converged = false;
   double kappa = 0.0;
@@ -80,6 +83,7 @@ struct BarrierWorkspace::Buffers {
     v_start.resize(n);
     WJc.resize(m, n);
     WJc_normal.resize(n_c, n);
+    WA.resize(r, static_cast<Eigen::Index>(n) * n_c);
   }
 };
 
@@ -126,8 +130,32 @@ struct BarrierTerms {
   double kappa;
 };
 
-// The barrier of one contact on u = [u_n; u_t] ∈ R^{1+D}:
-//   icecream ψ = −log(u_n² − μ² ‖u_t‖²),  pyramid ψ = −Σ_{k, ±} log(u_n ± μ u_tk).
+// Σ_i log x_i for x_i > 0, with one log per run of factors whose product stays in [10⁻¹⁵⁰,
+// 10¹⁵⁰] instead of one per factor (a factor outside that range is logged on its own).
+class LogSum {
+ public:
+  void Add(double x) {
+    if (x < kSmall || x > kLarge) {
+      sum_ += std::log(x);
+      return;
+    }
+    product_ *= x;
+    if (product_ < kSmall || product_ > kLarge) {
+      sum_ += std::log(product_);
+      product_ = 1.0;
+    }
+  }
+  double Value() const { return sum_ + std::log(product_); }
+
+ private:
+  static constexpr double kSmall = 1e-150;
+  static constexpr double kLarge = 1e150;
+  double product_ = 1.0;
+  double sum_ = 0.0;
+};
+
+// The barrier of one contact on u = [u_n; u_t] ∈ R^{1+D}, ψ = −log x with
+//   icecream x = u_n² − μ² ‖u_t‖²,  pyramid x = Π_{k, ±} (u_n ± μ u_tk).
 template <int D>
 struct ContactBarrier {
   static constexpr int kRows = 1 + D;
@@ -141,24 +169,24 @@ struct ContactBarrier {
                                                      : u_t.template lpNorm<Eigen::Infinity>());
   }
 
-  // ψ(u), or +∞ unless u is strictly inside.
-  static double Value(ConeModel cone, double mu, const Vec& u) {
+  // x(u) > 0 (ψ = −log x), or 0 unless u is strictly inside.
+  static double Argument(ConeModel cone, double mu, const Vec& u) {
     if (cone == ConeModel::kIcecream) {
       const double mu_t = mu * u.template tail<D>().norm();
       const double margin = u(0) - mu_t;
-      return margin > 0.0 ? -std::log(margin * (u(0) + mu_t)) : kInf;
+      return margin > 0.0 ? margin * (u(0) + mu_t) : 0.0;
     }
-    double value = 0.0;
+    double x = 1.0;
     for (int k = 1; k <= D; ++k) {
       const double plus = u(0) + mu * u(k);
       const double minus = u(0) - mu * u(k);
-      if (!(plus > 0.0 && minus > 0.0)) return kInf;
-      value -= std::log(plus * minus);
+      if (!(plus > 0.0 && minus > 0.0)) return 0.0;
+      x *= plus * minus;
     }
-    return value;
+    return x;
   }
 
-  // ψ(u) with its gradient and Hessian; u must be strictly inside.
+  // x(u) (ψ = −log x) with ψ's gradient and Hessian; u must be strictly inside.
   static double Derivatives(ConeModel cone, double mu, const Vec& u, Vec* grad, Mat* hess) {
     if (cone == ConeModel::kIcecream) {
       // c = uᵀ D_μ u, D_μ = diag(1, −μ², …), a = D_μ u:
@@ -172,17 +200,17 @@ struct ContactBarrier {
       hess->noalias() = (4.0 / (c * c)) * a * a.transpose();
       (*hess)(0, 0) -= 2.0 / c;
       hess->diagonal().template tail<D>().array() += 2.0 * mu * mu / c;
-      return -std::log(c);
+      return c;
     }
     // Rows r± = u_n ± μ u_tk with coefficients b± = [1; ±μ e_k]:
     // ∇ψ = −Σ b / r,  ∇²ψ = Σ b bᵀ / r².
     grad->setZero();
     hess->setZero();
-    double value = 0.0;
+    double x = 1.0;
     for (int k = 1; k <= D; ++k) {
       const double plus = u(0) + mu * u(k);
       const double minus = u(0) - mu * u(k);
-      value -= std::log(plus * minus);
+      x *= plus * minus;
       const double p2 = 1.0 / (plus * plus);
       const double m2 = 1.0 / (minus * minus);
       (*grad)(0) -= 1.0 / plus + 1.0 / minus;
@@ -192,7 +220,7 @@ struct ContactBarrier {
       (*hess)(k, 0) += mu * (p2 - m2);
       (*hess)(k, k) += mu * mu * (p2 + m2);
     }
-    return value;
+    return x;
   }
 };
 
@@ -200,12 +228,14 @@ struct ContactBarrier {
 template <int D>
 double BarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
   constexpr int R = 1 + D;
-  double value = 0.0;
+  LogSum log_sum;
   for (int i = 0; i < terms.mu.size(); ++i) {
-    value += ContactBarrier<D>::Value(terms.cone, terms.mu(i), u.template segment<R>(R * i));
-    if (value == kInf) return kInf;
+    const double x =
+        ContactBarrier<D>::Argument(terms.cone, terms.mu(i), u.template segment<R>(R * i));
+    if (!(x > 0.0)) return kInf;
+    log_sum.Add(x);
   }
-  return value;
+  return -log_sum.Value();
 }
 
 // Σ_i ψ_i(u_i) when every margin is at least kMinStartMargin, else +∞ (a start needs room).
@@ -261,12 +291,12 @@ double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
   constexpr int R = Barrier::kRows;
   b->H.template triangularView<Eigen::Lower>() = terms.kappa * terms.Q;
   b->g = terms.kappa * (b->Qx - terms.tau);
-  double value = 0.0;
+  LogSum log_sum;
   for (int i = 0; i < terms.mu.size(); ++i) {
     typename Barrier::Vec grad;
     typename Barrier::Mat hess;
-    value += Barrier::Derivatives(terms.cone, terms.mu(i), b->u.template segment<R>(R * i), &grad,
-                                  &hess);
+    log_sum.Add(Barrier::Derivatives(terms.cone, terms.mu(i), b->u.template segment<R>(R * i),
+                                     &grad, &hess));
     b->grad_u.template segment<R>(R * i) = grad;
     b->hess_u.template middleCols<R>(R * i) = hess;
     // ∇F += A_iᵀ ∇ψ_i and the lower triangle of ∇²F += A_iᵀ ∇²ψ_i A_i on the support: it is
@@ -283,13 +313,12 @@ double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
       }
     }
   }
-  value += terms.kappa * (0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x));
-  return value;
+  return terms.kappa * (0.5 * b->x.dot(b->Qx) - terms.tau.dot(b->x)) - log_sum.Value();
 }
 
 // Y = blockdiag(B_0, B_1, …) X, B_i = columns r i … r i + r − 1 of `blocks` (r × r each).
-template <int D>
-void MultiplyBlockDiagonal(const Eigen::MatrixXd& blocks, const Eigen::MatrixXd& X,
+template <int D, typename Derived>
+void MultiplyBlockDiagonal(const Eigen::MatrixXd& blocks, const Eigen::MatrixBase<Derived>& X,
                            Eigen::MatrixXd* Y) {
   constexpr int R = 1 + D;
   for (int i = 0; i < blocks.cols() / R; ++i) {
@@ -326,13 +355,14 @@ NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& op
   b->u += terms.e;
   b->Qx.noalias() = terms.Q * b->x;
   for (int iteration = 0;; ++iteration) {
+    // Checked before evaluating: the caller uses only x of such an iterate.
+    if (stop_at_negative_last && b->x(b->x.size() - 1) < 0.0) {
+      report.exit = NewtonExit::kNegativeLastCoordinate;
+      return report;
+    }
     report.value = Evaluate<D>(terms, b);
     if (!std::isfinite(report.value) || !b->g.allFinite()) {
       report.exit = NewtonExit::kNumericalFailure;
-      return report;
-    }
-    if (stop_at_negative_last && b->x(b->x.size() - 1) < 0.0) {
-      report.exit = NewtonExit::kNegativeLastCoordinate;
       return report;
     }
     if (!FactorCholesky(&b->H)) {
@@ -539,8 +569,18 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
   w->kappa = terms.kappa;
 }
 
+// The columns [*first, *last) of X outside of which X is zero (an empty range if X is zero).
+void NonzeroColumnRange(const Eigen::MatrixXd& X, int* first, int* last) {
+  const int k = static_cast<int>(X.cols());
+  *first = 0;
+  while (*first < k && X.col(*first).isZero(0.0)) ++*first;
+  *last = k;
+  while (*last > *first && X.col(*last - 1).isZero(0.0)) --*last;
+}
+
+// The first k_dual columns of ∂λ/∂p (k_dual ≤ k).
 template <int D>
-void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent,
+void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent, int k_dual,
                    BarrierWorkspace::Buffers* w, StepDerivatives* out) {
   constexpr int R = 1 + D;
   const int n = problem.num_velocities();
@@ -548,19 +588,54 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
   const int k = static_cast<int>(tangent.dtau.cols());
   const NewtonBuffers& b = w->main;
   out->dv.resize(n, k);
-  out->dlambda.resize(R * n_c, k);
-  // Jcᵀ W = (W Jc)ᵀ: W is symmetric.
-  MultiplyBlockDiagonal<D>(b.hess_u, problem.Jc, &w->WJc);
-  // H ∂v/∂p = κ ∂τ/∂p − (W Jc)ᵀ Z − (∂Jc/∂p)ᵀ ∇ψ, Z = ∂Jc/∂p v* + [∂φ/∂p / h; 0] the explicit
-  // part of ∂u/∂p. Without ∂Jc/∂p, Z has only normal rows: (W Jc)ᵀ Z = (W Jc)_nᵀ ∂φ/∂p / h.
+  out->dlambda.resize(R * n_c, k_dual);
+  // H ∂v/∂p = κ ∂τ/∂p − Jcᵀ W Z − (∂Jc/∂p)ᵀ ∇ψ, Z = ∂Jc/∂p v* + [∂φ/∂p / h; 0] the explicit
+  // part of ∂u/∂p, W = blockdiag(W_i) symmetric. Then ∂f/∂p = −(1/κ) W ∂u/∂p
+  // = −(1/κ) (W Jc ∂v/∂p + W Z), and ∂λ/∂p scales the normal rows by μ.
   out->dv = w->kappa * tangent.dtau;
-  const bool normal_only = tangent.dJc.empty();
-  if (normal_only) {
-    for (int i = 0; i < n_c; ++i) w->WJc_normal.row(i) = w->WJc.row(R * i) / problem.h;
-    out->dv.noalias() -= w->WJc_normal.transpose() * tangent.dphi;
+  if (tangent.dJc.empty()) {
+    // Without ∂Jc/∂p, Z has only normal rows: Jcᵀ W Z = (W Jc)_nᵀ ∂φ/∂p / h, and W_i Z_i =
+    // (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i is formed on Jc_i's support (WA, as A_support), the
+    // product with ∂φ/∂p over its nonzero columns only.
+    for (int i = 0; i < n_c; ++i) {
+      const typename ContactBarrier<D>::Mat W_i = b.hess_u.template middleCols<R>(R * i);
+      const int end = b.offset[static_cast<size_t>(i) + 1];
+      for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
+        w->WA.template block<R, 1>(0, a).noalias() = W_i * b.A_support.template block<R, 1>(0, a);
+      }
+    }
+    w->WJc_normal.setZero();
+    for (int i = 0; i < n_c; ++i) {
+      const int end = b.offset[static_cast<size_t>(i) + 1];
+      for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
+        w->WJc_normal(i, b.support[static_cast<size_t>(a)]) = w->WA(0, a) / problem.h;
+      }
+    }
+    int first = 0, last = 0;
+    NonzeroColumnRange(tangent.dphi, &first, &last);
+    out->dv.middleCols(first, last - first).noalias() -=
+        w->WJc_normal.transpose() * tangent.dphi.middleCols(first, last - first);
+    SolveCholesky(b.H, &out->dv);
+    // Transposed, contact by contact on the supports: ∂f_iᵀ = −(1/κ) (Σ_a ∂v_{support a}ᵀ (W_i
+    // Jc_i)_aᵀ + ∂φ_iᵀ (column 0 of W_i)ᵀ / h), with ∂v and ∂φ restricted to the first k_dual.
+    w->dv_t = out->dv.leftCols(k_dual).transpose();
+    w->dphi_t = tangent.dphi.leftCols(k_dual).transpose() / problem.h;
+    w->dlambda_t.resize(k_dual, R * n_c);
+    for (int i = 0; i < n_c; ++i) {
+      const int end = b.offset[static_cast<size_t>(i) + 1];
+      for (int c = 0; c < R; ++c) {
+        auto df_t = w->dlambda_t.col(R * i + c);
+        df_t = b.hess_u(c, R * i) * w->dphi_t.col(i);
+        for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
+          df_t += w->WA(c, a) * w->dv_t.col(b.support[static_cast<size_t>(a)]);
+        }
+      }
+    }
+    out->dlambda.noalias() = (-1.0 / w->kappa) * w->dlambda_t.transpose();
   } else {
+    MultiplyBlockDiagonal<D>(b.hess_u, problem.Jc, &w->WJc);
     w->Z.resize(R * n_c, k);
-    w->Y.resize(R * n_c, k);
+    w->Y.resize(R * n_c, k_dual);
     w->Z.setZero();
     for (int i = 0; i < n_c; ++i) w->Z.row(R * i) = tangent.dphi.row(i) / problem.h;
     for (int c = 0; c < k; ++c) {
@@ -568,21 +643,12 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
       out->dv.col(c).noalias() -= tangent.dJc[c].transpose() * b.grad_u;
     }
     out->dv.noalias() -= w->WJc.transpose() * w->Z;
-  }
-  SolveCholesky(b.H, &out->dv);
-  // ∂f/∂p = −(1/κ) W ∂u/∂p = −(1/κ) (W Jc ∂v/∂p + W Z); ∂λ/∂p scales the normal rows by μ. Without
-  // ∂Jc/∂p, W_i Z_i = (column 0 of W_i) ∂φ_i/∂p / h.
-  out->dlambda.noalias() = w->WJc * out->dv;
-  if (normal_only) {
-    for (int i = 0; i < n_c; ++i) {
-      out->dlambda.template middleRows<R>(R * i).noalias() +=
-          b.hess_u.col(R * i) * (tangent.dphi.row(i) / problem.h);
-    }
-  } else {
-    MultiplyBlockDiagonal<D>(b.hess_u, w->Z, &w->Y);
+    SolveCholesky(b.H, &out->dv);
+    out->dlambda.noalias() = w->WJc * out->dv.leftCols(k_dual);
+    MultiplyBlockDiagonal<D>(b.hess_u, w->Z.leftCols(k_dual), &w->Y);
     out->dlambda += w->Y;
+    out->dlambda *= -1.0 / w->kappa;
   }
-  out->dlambda *= -1.0 / w->kappa;
   for (int i = 0; i < n_c; ++i) out->dlambda.row(R * i) *= problem.mu(i);
 }
 
@@ -704,17 +770,23 @@ void SolveBarrierStep(const StepProblem& problem, const BarrierOptions& options,
 }
 
 bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblemTangent& tangent,
-                                   BarrierWorkspace* workspace, StepDerivatives* derivatives) {
+                                   BarrierWorkspace* workspace, StepDerivatives* derivatives,
+                                   int num_dual_parameters) {
   ValidateTangent(problem, tangent);
+  const int k = static_cast<int>(tangent.dtau.cols());
+  Require(num_dual_parameters <= k, "num_dual_parameters", [&] {
+    return "at most the tangent's " + std::to_string(k) + " parameters (negative: all)";
+  });
+  const int k_dual = num_dual_parameters < 0 ? k : num_dual_parameters;
   BarrierWorkspace::Buffers& w = workspace->buffers();
   if (!w.converged || w.num_velocities != problem.num_velocities() ||
       w.num_contacts != problem.num_contacts() || w.tangent_dim != problem.tangent_dim) {
     return false;
   }
   if (problem.tangent_dim == 1) {
-    Differentiate<1>(problem, tangent, &w, derivatives);
+    Differentiate<1>(problem, tangent, k_dual, &w, derivatives);
   } else {
-    Differentiate<2>(problem, tangent, &w, derivatives);
+    Differentiate<2>(problem, tangent, k_dual, &w, derivatives);
   }
   return true;
 }

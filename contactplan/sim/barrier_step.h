@@ -47,7 +47,7 @@
 // ∂φ_i/∂p / (μ_i h) and ∂J_i/∂p = diag(1/μ_i, 1, …) ∂Jc_i/∂p. Q and μ are treated as constants.
 //
 // Allocation: a BarrierWorkspace holds every buffer. After the first call with given sizes (n_v,
-// n_c, d and, for derivatives, the number of parameters k), SolveBarrierStep and
+// n_c, d and, for derivatives, the numbers of parameters k and k_λ), SolveBarrierStep and
 // ComputeBarrierStepDerivatives do not allocate, provided the result objects are reused too.
 #pragma once
 
@@ -145,16 +145,20 @@ struct StepProblemTangent {
 };
 
 struct StepDerivatives {
-  Eigen::MatrixXd dv;       // n_v × k: ∂v*/∂p.
-  Eigen::MatrixXd dlambda;  // n_c (1 + d) × k: ∂λ/∂p (cone coordinates, as BarrierResult::lambda).
+  Eigen::MatrixXd dv;  // n_v × k: ∂v*/∂p.
+  // n_c (1 + d) × k_λ: ∂λ/∂p for the first k_λ parameters (cone coordinates, as
+  // BarrierResult::lambda).
+  Eigen::MatrixXd dlambda;
 };
 
-// ∂v*/∂p and ∂λ/∂p at the solution of the last SolveBarrierStep on `workspace`, which must have
-// been called on the same `problem`. Returns false (and leaves `derivatives` untouched) unless that
-// solve converged. Throws io::InputError if the tangent's sizes do not match the problem or it is
-// not finite.
+// ∂v*/∂p for all k parameters and ∂λ/∂p for the first k_λ = num_dual_parameters of them (all k
+// when negative; ∂λ/∂p costs an m × n_v by n_v × k_λ product) at the solution of the last
+// SolveBarrierStep on `workspace`, which must have been called on the same `problem`. Returns
+// false (and leaves `derivatives` untouched) unless that solve converged. Throws io::InputError if
+// the tangent's sizes do not match the problem or it is not finite, or num_dual_parameters > k.
 bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblemTangent& tangent,
-                                   BarrierWorkspace* workspace, StepDerivatives* derivatives);
+                                   BarrierWorkspace* workspace, StepDerivatives* derivatives,
+                                   int num_dual_parameters = -1);
 
 // F(v) as defined above (+∞ if v is not strictly feasible, then gradient and Hessian are
 // untouched); fills ∇F and ∇²F when non-null. Validates like SolveBarrierStep. For tests and

@@ -135,7 +135,11 @@ void CqdcSimulator::BuildProblem(const Eigen::Ref<const Eigen::VectorXd>& q) {
 
 bool CqdcSimulator::Solve() {
   if (options_.mode == model::StepMode::kSmoothed) {
-    SolveBarrierStep(problem_, options_.barrier, &barrier_workspace_, &barrier_result_);
+    const bool warm = options_.warm_start && has_warm_start_;
+    SolveBarrierStep(problem_, options_.barrier, &barrier_workspace_, &barrier_result_,
+                     warm ? &warm_start_v_ : nullptr);
+    has_warm_start_ = barrier_result_.status == BarrierStatus::kConverged;
+    if (has_warm_start_) warm_start_v_ = barrier_result_.v;
     result_.solver_status = ToString(barrier_result_.status);
     result_.iterations = barrier_result_.newton_iterations + barrier_result_.phase1_iterations;
     switch (barrier_result_.status) {
@@ -186,7 +190,9 @@ bool CqdcSimulator::Solve() {
 
 bool CqdcSimulator::Differentiate(const StepProblemTangent& tangent, StepDerivatives* derivatives) {
   if (options_.mode == model::StepMode::kSmoothed) {
-    return ComputeBarrierStepDerivatives(problem_, tangent, &barrier_workspace_, derivatives);
+    // ∂λ/∂u only: the tangent's first n_r columns.
+    return ComputeBarrierStepDerivatives(problem_, tangent, &barrier_workspace_, derivatives,
+                                         model_->nq_r());
   }
   return exact_solver_.Differentiate(problem_, tangent, derivatives);
 }
@@ -311,17 +317,17 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
       X_o.setZero();
     } else {
       const auto D_v_oo = D_v_.block(iq, iv, nq_o, nv_o);
-      B_o.noalias() = D_v_oo.lazyProduct(dv.block(iv, 0, nv_o, nr));
-      X_o.noalias() = D_v_oo.lazyProduct(dv.block(iv, nr, nv_o, nv));
+      B_o.noalias() = D_v_oo * dv.block(iv, 0, nv_o, nr);
+      X_o.noalias() = D_v_oo * dv.block(iv, nr, nv_o, nv);
     }
     X_o.middleCols(iv, nv_o).noalias() +=
-        D_q_.block(iq, iq, nq_o, nq_o).lazyProduct(E_.block(iq, iv, nq_o, nv_o));
+        D_q_.block(iq, iq, nq_o, nq_o) * E_.block(iq, iv, nq_o, nv_o);
   }
   result_.A.rightCols(nr) = dq_ddelta_.rightCols(nr);
   for (const model::ObjectInfo& object : model_->objects()) {
     result_.A.middleCols(object.q_index, object.nq).noalias() =
-        dq_ddelta_.middleCols(object.v_index, object.nv)
-            .lazyProduct(E_inv_.block(object.v_index, object.q_index, object.nv, object.nq));
+        dq_ddelta_.middleCols(object.v_index, object.nv) *
+        E_inv_.block(object.v_index, object.q_index, object.nv, object.nq);
   }
   result_.dlambda_du = derivatives_.dlambda.leftCols(nr);
   result_.has_derivatives = true;

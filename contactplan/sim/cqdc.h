@@ -43,8 +43,16 @@ struct CqdcOptions {
   double mass_scale = 1.0;     // ≥ 0; 0 freezes the objects.
   bool include_dJ_dq = false;  // Add the ∂J/∂q term to A (costs 2 n_v contact evaluations).
   double dJ_dq_step = 1e-6;    // Central-difference step for ∂J/∂q.
-  BarrierOptions barrier;      // Smoothed mode: κ, cone form, Newton caps.
-  ExactStepOptions exact;      // Exact mode: cone form, conic-solver options.
+  // Smoothed mode: the previous Step's v*, when that solve converged, is offered to the Newton
+  // solver as a start candidate (SolveBarrierStep's v_guess; the start is the strictly feasible
+  // candidate of lowest F). Consecutive steps of a rollout or of MPC are close, so this saves
+  // Newton steps. The step then depends on the previous call within the Newton tolerance (the
+  // same v* to O(λ), not bit for bit), so it is off by default; randomized smoothing always
+  // turns it off, so that its samples stay bit-identical for any thread count. Exact mode
+  // ignores it.
+  bool warm_start = false;
+  BarrierOptions barrier;  // Smoothed mode: κ, cone form, Newton caps.
+  ExactStepOptions exact;  // Exact mode: cone form, conic-solver options.
 
   // The task's sim section: mode, cone, κ, mass_scale.
   static CqdcOptions FromTask(const model::TaskSpec& task);
@@ -85,6 +93,9 @@ class CqdcSimulator {
   const StepResult& Step(const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& u, bool with_derivatives = false);
 
+  // Forgets the previous step's v* (CqdcOptions::warm_start): the next Step starts cold.
+  void ClearWarmStart() { has_warm_start_ = false; }
+
   const contact::ContactSet& contacts() const { return contacts_; }  // Of the last step.
   const StepProblem& problem() const { return problem_; }            // Of the last step.
   const model::Model& model() const { return *model_; }
@@ -119,6 +130,8 @@ class CqdcSimulator {
   StepProblem problem_;
   BarrierWorkspace barrier_workspace_;
   BarrierResult barrier_result_;
+  Eigen::VectorXd warm_start_v_;  // v* of the last converged smoothed solve (num_decision_).
+  bool has_warm_start_ = false;
   ExactStepSolver exact_solver_;
   StepResult result_;
   std::vector<mjtNum> jacp_;  // 3 × nv_mj subtree-COM Jacobian.

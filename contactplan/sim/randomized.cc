@@ -33,7 +33,10 @@ RandomizedSmoother::RandomizedSmoother(std::shared_ptr<const model::Model> model
                                        const CqdcOptions& options)
     : model_(std::move(model)),
       query_(std::make_shared<const contact::ContactQuery>(model_)),
-      options_(options) {}
+      options_(options) {
+  // A sample's step must not depend on which samples its thread ran before.
+  options_.warm_start = false;
+}
 
 RandomizedResult RandomizedSmoother::Smooth(const Eigen::VectorXd& q, const Eigen::VectorXd& u,
                                             const RandomizedOptions& options) {

@@ -49,7 +49,7 @@ struct RandomizedResult {
 
 class RandomizedSmoother {
  public:
-  // `options` configures the sampled simulator (usually mode = kExact).
+  // `options` configures the sampled simulator (usually mode = kExact); warm_start is ignored.
   RandomizedSmoother(std::shared_ptr<const model::Model> model, const CqdcOptions& options);
 
   // Throws io::InputError for invalid q, u or options (samples < 1, σ ≤ 0, too few samples for the

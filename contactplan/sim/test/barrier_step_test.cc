@@ -288,6 +288,36 @@ TEST_P(RandomProblemTest, DvDtauIsKappaTimesTheInverseHessian) {
   EXPECT_LT(RelativeError(derivatives.dv, derivatives.dv.transpose()), 1e-12);
 }
 
+// ∂λ/∂p for the leading parameters only (the simulator's ∂λ/∂u) equals those columns of the full
+// ∂λ/∂p, with and without the ∂Jc/∂p term, and ∂v*/∂p is unchanged.
+TEST_P(RandomProblemTest, DualDerivativesOfLeadingParametersAreThoseColumnsOfTheFullOnes) {
+  const StepProblem p = MakeProblem();
+  BarrierWorkspace workspace;
+  SolveOrDie(p, AccurateOptions(GetParam().cone), &workspace);
+  StepProblemTangent tangent = MakeTangent(p, GetParam().seed + 2000);
+  const int k = static_cast<int>(tangent.dtau.cols());
+  for (const bool with_dJc : {true, false}) {
+    if (!with_dJc) tangent.dJc.clear();
+    StepDerivatives full;
+    ASSERT_TRUE(ComputeBarrierStepDerivatives(p, tangent, &workspace, &full));
+    ASSERT_EQ(full.dlambda.cols(), k);
+    for (const int k_dual : {0, 1, p.num_velocities() + 1, k}) {
+      StepDerivatives reduced;
+      ASSERT_TRUE(ComputeBarrierStepDerivatives(p, tangent, &workspace, &reduced, k_dual));
+      ASSERT_EQ(reduced.dlambda.rows(), full.dlambda.rows());
+      ASSERT_EQ(reduced.dlambda.cols(), k_dual);
+      EXPECT_LT(RelativeError(reduced.dv, full.dv), 1e-14) << "with ∂Jc/∂p " << with_dJc;
+      EXPECT_LT(RelativeError(reduced.dlambda, full.dlambda.leftCols(k_dual)), 1e-12)
+          << "with ∂Jc/∂p " << with_dJc << ", " << k_dual << " columns\nreduced\n"
+          << reduced.dlambda << "\nfull\n"
+          << full.dlambda.leftCols(k_dual);
+    }
+  }
+  StepDerivatives too_many;
+  EXPECT_THROW(ComputeBarrierStepDerivatives(p, tangent, &workspace, &too_many, k + 1),
+               io::InputError);
+}
+
 INSTANTIATE_TEST_SUITE_P(Cases, RandomProblemTest,
                          testing::Values(ProblemCase{5, 1, 1, ConeModel::kIcecream, 1},
                                          ProblemCase{6, 5, 1, ConeModel::kIcecream, 2},

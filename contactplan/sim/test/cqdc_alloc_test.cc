@@ -1,9 +1,10 @@
 // A CQDC step allocates nothing on the heap after warm-up with the same contact count: the smoothed
-// step with A, B and ∂λ/∂u on the Allegro scene and the planar hand
+// step with A, B and ∂λ/∂u on the Allegro scene and the planar hand, cold and warm-started
 // (contactplan/testing/counting_allocator.h).
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
 
 #include "contactplan/sim/cqdc.h"
 #include "contactplan/testing/counting_allocator.h"
@@ -11,13 +12,16 @@
 namespace contactplan::sim {
 namespace {
 
-class CqdcAllocation : public ::testing::TestWithParam<std::string> {};
+// Scene, and whether each step is warm-started from the previous one (CqdcOptions::warm_start).
+class CqdcAllocation : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
 TEST_P(CqdcAllocation, WarmSmoothedStepWithDerivativesDoesNotAllocate) {
-  const std::string path =
-      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + GetParam() + ".yaml";
+  const std::string path = std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" +
+                           std::get<0>(GetParam()) + ".yaml";
   const auto model = model::Model::Load(model::ParseTaskFile(path, {"sim.mode=smoothed"}));
-  CqdcSimulator simulator(model, CqdcOptions::FromTask(model->task()));
+  CqdcOptions options = CqdcOptions::FromTask(model->task());
+  options.warm_start = std::get<1>(GetParam());
+  CqdcSimulator simulator(model, options);
   const Eigen::VectorXd q = model->q_start();
   Eigen::VectorXd u = model->u_start();
   for (int i = 0; i < u.size(); ++i) u[i] += 0.02 * ((i % 2 == 0) ? 1.0 : -1.0);
@@ -37,7 +41,13 @@ TEST_P(CqdcAllocation, WarmSmoothedStepWithDerivativesDoesNotAllocate) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, CqdcAllocation,
-                         ::testing::Values("allegro_hand_ball", "planar_hand_ball"));
+                         ::testing::Combine(::testing::Values("allegro_hand_ball",
+                                                              "planar_hand_ball"),
+                                            ::testing::Bool()),
+                         [](const ::testing::TestParamInfo<CqdcAllocation::ParamType>& info) {
+                           return std::get<0>(info.param) +
+                                  (std::get<1>(info.param) ? "_warm_start" : "_cold");
+                         });
 
 }  // namespace
 }  // namespace contactplan::sim

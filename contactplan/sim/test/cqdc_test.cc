@@ -266,5 +266,64 @@ TEST(CqdcStatus, IterationCapIsReportedNotHidden) {
   EXPECT_FALSE(step.has_derivatives);
 }
 
+// Relative difference of two steps' outputs; q_next is compared through the increment q+ − q.
+double StepDifference(const StepResult& a, const StepResult& b, const Eigen::VectorXd& q) {
+  return std::max({RelativeError(a.q_next - q, b.q_next - q), RelativeError(a.lambda, b.lambda),
+                   RelativeError(a.A, b.A), RelativeError(a.B, b.B),
+                   RelativeError(a.dlambda_du, b.dlambda_du)});
+}
+
+class CqdcWarmStart : public ::testing::TestWithParam<std::string> {};
+
+// Starting each Newton solve from the previous step's v* gives the cold step (within the Newton
+// tolerance): along a rollout, and for the nearby commands a planner tries around one state, where
+// it also takes fewer Newton steps. Repeating a step from its own v* takes none, and
+// ClearWarmStart starts cold again.
+TEST_P(CqdcWarmStart, WarmStartedStepsMatchColdStepsAndNearbyOnesTakeFewerNewtonSteps) {
+  const auto model = LoadTask(GetParam(), {"sim.mode=smoothed", "sim.kappa=100"});
+  const CqdcOptions cold_options = CqdcOptions::FromTask(model->task());
+  CqdcOptions warm_options = cold_options;
+  warm_options.warm_start = true;
+  CqdcSimulator cold(model, cold_options);
+  CqdcSimulator warm(model, warm_options);
+  Eigen::VectorXd q = model->q_start();
+  for (int t = 0; t < 6; ++t) {
+    const Eigen::VectorXd u = PressingCommand(*model, 0.005 * (t + 1));
+    const StepResult cold_step = cold.Step(q, u, true);
+    const StepResult warm_step = warm.Step(q, u, true);
+    ASSERT_EQ(cold_step.status, StepStatus::kSolved) << "rollout step " << t;
+    ASSERT_EQ(warm_step.status, StepStatus::kSolved) << "rollout step " << t;
+    ASSERT_TRUE(warm_step.has_derivatives);
+    EXPECT_LT(StepDifference(warm_step, cold_step, q), 1e-6) << "rollout step " << t;
+    q = cold_step.q_next;
+  }
+
+  q = model->q_start();
+  const Eigen::VectorXd u = PressingCommand(*model, 0.02);
+  int cold_iterations = 0, warm_iterations = 0;
+  for (int j = 0; j < 6; ++j) {
+    Eigen::VectorXd u_j = u;
+    u_j[j % u.size()] += 1e-3;
+    const StepResult cold_step = cold.Step(q, u_j, true);
+    const StepResult warm_step = warm.Step(q, u_j, true);
+    ASSERT_EQ(warm_step.status, StepStatus::kSolved) << "command " << j;
+    EXPECT_LT(StepDifference(warm_step, cold_step, q), 1e-6) << "command " << j;
+    cold_iterations += cold_step.iterations;
+    warm_iterations += warm_step.iterations;
+  }
+  EXPECT_LT(warm_iterations, cold_iterations);
+
+  const StepResult first = warm.Step(q, u, true);
+  const StepResult again = warm.Step(q, u, true);
+  EXPECT_EQ(again.iterations, 0) << again.solver_status;
+  EXPECT_LT(StepDifference(again, first, q), 1e-9);
+  warm.ClearWarmStart();
+  EXPECT_EQ(warm.Step(q, u).iterations, cold.Step(q, u).iterations);
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, CqdcWarmStart,
+                         ::testing::Values("planar_hand_ball", "allegro_hand_ball",
+                                           "planar_pusher_box"));
+
 }  // namespace
 }  // namespace contactplan::sim

@@ -117,6 +117,32 @@ TEST_F(RandomizedTest, BitIdenticalAcrossThreadCountsAndSeeded) {
   EXPECT_NE(smoother.Smooth(q_, u_, options).q_next, one.q_next);
 }
 
+// CqdcOptions::warm_start would make a sample depend on the samples its thread ran before: the
+// smoother ignores it, so smoothed-mode estimates stay bit-identical across thread counts.
+TEST_F(RandomizedTest, WarmStartOptionIsIgnoredSoSmoothedSamplesStayBitIdentical) {
+  CqdcOptions cold_options = options_;
+  cold_options.mode = model::StepMode::kSmoothed;
+  CqdcOptions warm_options = cold_options;
+  warm_options.warm_start = true;
+  RandomizedSmoother cold(model_, cold_options);
+  RandomizedSmoother warm(model_, warm_options);
+  RandomizedOptions options;
+  options.samples = 64;
+  options.sigma = 0.02;
+  options.seed = 3;
+  options.threads = 1;
+  const RandomizedResult reference = cold.Smooth(q_, u_, options);
+  ASSERT_EQ(reference.used_samples, options.samples);
+  for (int threads : {1, 2, 4}) {
+    options.threads = threads;
+    const RandomizedResult result = warm.Smooth(q_, u_, options);
+    EXPECT_EQ(result.q_next, reference.q_next) << threads;
+    EXPECT_EQ(result.B, reference.B) << threads;
+    EXPECT_EQ(result.lambda, reference.lambda) << threads;
+    EXPECT_EQ(result.dlambda_du, reference.dlambda_du) << threads;
+  }
+}
+
 TEST_F(RandomizedTest, BadOptionsAreInputErrors) {
   RandomizedSmoother smoother(model_, options_);
   RandomizedOptions options;

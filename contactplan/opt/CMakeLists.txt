@@ -22,7 +22,7 @@ target_link_libraries(contactplan_opt PRIVATE contactplan_cholmod)
 if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(conic_solver_test SOURCES test/conic_solver_lp_socp_test.cc
                        test/conic_solver_derivative_test.cc test/conic_solver_warm_start_test.cc
-                       test/conic_solver_sdp_test.cc LIBS contactplan_opt)
+                       test/conic_solver_sdp_test.cc test/dense_kkt_test.cc LIBS contactplan_opt)
   contactplan_add_test(conic_solver_alloc_test SOURCES test/conic_solver_alloc_test.cc
                        LIBS contactplan_opt contactplan_testing)
 endif()

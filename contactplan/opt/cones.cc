@@ -100,6 +100,8 @@ void ConeSet::Init(int zero, int nonnegative, const std::vector<int>& second_ord
   m_ = offset;
   w_ = Eigen::VectorXd::Ones(m_);
   eta_.assign(soc_.size(), 1.0);
+  inv_eta_.assign(soc_.size(), 1.0);
+  lambda_residual_.assign(soc_.size(), 1.0);
   lambda_ = Eigen::VectorXd::Zero(m_);
 }
 
@@ -259,11 +261,13 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
     for (int i = 1; i < k; ++i) w[i] = (sp[i] / s_norm - zp[i] / z_norm) / (2.0 * gamma) * v_scale;
     const double eta = std::sqrt(s_norm / z_norm);
     eta_[c] = eta;
+    inv_eta_[c] = 1.0 / eta;
     double t = 0.0;
     for (int i = 0; i < k; ++i) t += w[i] * zp[i];
     double* l = lambda_.data() + o;
     l[0] = eta * (2.0 * w[0] * t - zp[0]);
     for (int i = 1; i < k; ++i) l[i] = eta * (2.0 * w[i] * t + zp[i]);
+    lambda_residual_[c] = SocResidual(l, k);
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
     const Block& b = psd_[c];
@@ -314,7 +318,7 @@ void ConeSet::ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::Ve
       // η⁻¹ (2 J v vᵀ J − J) x.
       double t = w[0] * vp[0];
       for (int i = 1; i < k; ++i) t -= w[i] * vp[i];
-      const double inv_eta = 1.0 / eta_[c];
+      const double inv_eta = inv_eta_[c];
       op[0] = inv_eta * (2.0 * w[0] * t - vp[0]);
       for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + vp[i]);
     }
@@ -398,7 +402,7 @@ void ConeSet::ApplyHinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
     const double* w = w_.data() + o;
     const double* vp = v.data() + o;
     double* op = out->data() + o;
-    const double inv_eta = 1.0 / eta_[c];
+    const double inv_eta = inv_eta_[c];
     double t = w[0] * vp[0];
     for (int i = 1; i < k; ++i) t -= w[i] * vp[i];
     op[0] = inv_eta * (2.0 * w[0] * t - vp[0]);
@@ -446,11 +450,12 @@ void ConeSet::LambdaSquared(Eigen::VectorXd* out) const { JordanProduct(lambda_,
 void ConeSet::LambdaDivide(const Eigen::VectorXd& r, Eigen::VectorXd* out) const {
   out->head(zero_).setZero();
   for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = r[i] / lambda_[i];
-  for (const Block& b : soc_) {
-    // L(λ) x = r with L(λ) = [λ₀ λ₁ᵀ; λ₁ λ₀ I]: x₀ = (λ₀ r₀ − λ₁ᵀ r₁) / ρ, x₁ = (r₁ − x₀ λ₁) / λ₀.
-    const int o = b.offset, k = b.dim;
+  for (size_t c = 0; c < soc_.size(); ++c) {
+    // L(λ) x = r with L(λ) = [λ₀ λ₁ᵀ; λ₁ λ₀ I]: x₀ = (λ₀ r₀ − λ₁ᵀ r₁) / ρ, x₁ = (r₁ − x₀ λ₁) / λ₀,
+    // ρ = λ₀² − ‖λ₁‖².
+    const int o = soc_[c].offset, k = soc_[c].dim;
     const double* l = lambda_.data() + o;
-    const double rho = SocResidual(l, k);
+    const double rho = lambda_residual_[c];
     double dot = 0.0;
     for (int i = 1; i < k; ++i) dot += l[i] * r[o + i];
     const double x0 = (l[0] * r[o] - dot) / rho;
@@ -473,13 +478,14 @@ double ConeSet::StepLength(const Eigen::VectorXd& d, double alpha_max) const {
   for (int i = zero_; i < zero_ + nonnegative_; ++i) {
     if (d[i] < 0.0) alpha = std::min(alpha, -lambda_[i] / d[i]);
   }
-  for (const Block& b : soc_) {
-    const int o = b.offset, k = b.dim;
+  for (size_t c = 0; c < soc_.size(); ++c) {
+    const int o = soc_[c].offset, k = soc_[c].dim;
     const double* l = lambda_.data() + o;
     const double* dp = d.data() + o;
     double b_coef = l[0] * dp[0];
     for (int i = 1; i < k; ++i) b_coef -= l[i] * dp[i];
-    alpha = std::min(alpha, FirstPositiveRoot(SocResidual(dp, k), 2.0 * b_coef, SocResidual(l, k)));
+    alpha =
+        std::min(alpha, FirstPositiveRoot(SocResidual(dp, k), 2.0 * b_coef, lambda_residual_[c]));
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
     // Λ + α D ⪰ 0  ⇔  I + α Λ^{−1/2} D Λ^{−1/2} ⪰ 0.
@@ -497,19 +503,30 @@ double ConeSet::StepLength(const Eigen::VectorXd& d, double alpha_max) const {
 
 void ConeSet::ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const {
   const int n = static_cast<int>(A.cols());
+  const Eigen::Index lda = A.outerStride(), ldg = G->outerStride();
   for (int j = 0; j < n; ++j) {
     const double* a = A.col(j).data();
     double* g = G->col(j).data() - zero_;
     for (int i = zero_; i < zero_ + nonnegative_; ++i) g[i] = a[i] / w_[i];
-    for (size_t c = 0; c < soc_.size(); ++c) {
-      const int o = soc_[c].offset, k = soc_[c].dim;
-      const double* w = w_.data() + o;
-      double t = w[0] * a[o];
-      for (int i = 1; i < k; ++i) t -= w[i] * a[o + i];
-      const double inv_eta = 1.0 / eta_[c];
-      g[o] = inv_eta * (2.0 * w[0] * t - a[o]);
-      for (int i = 1; i < k; ++i) g[o + i] = inv_eta * (-2.0 * w[i] * t + a[o + i]);
+  }
+  // Cone by cone, so that each cone's scaling is loaded once for all columns.
+  for (size_t c = 0; c < soc_.size(); ++c) {
+    const int o = soc_[c].offset, k = soc_[c].dim;
+    const double* w = w_.data() + o;
+    const double inv_eta = inv_eta_[c];
+    const double two_w0 = 2.0 * w[0];
+    const double* a = A.data() + o;
+    double* g = G->data() + (o - zero_);
+    for (int j = 0; j < n; ++j, a += lda, g += ldg) {
+      double t = w[0] * a[0];
+      for (int i = 1; i < k; ++i) t -= w[i] * a[i];
+      g[0] = inv_eta * (two_w0 * t - a[0]);
+      for (int i = 1; i < k; ++i) g[i] = inv_eta * (-2.0 * w[i] * t + a[i]);
     }
+  }
+  for (int j = 0; j < n; ++j) {
+    const double* a = A.col(j).data();
+    double* g = G->col(j).data() - zero_;
     for (size_t c = 0; c < psd_.size(); ++c) {
       const Block& b = psd_[c];
       PsdScaling& sc = psd_scaling_[c];

@@ -124,8 +124,10 @@ class ConeSet {
 
   int m_ = 0, zero_ = 0, nonnegative_ = 0, degree_ = 0;
   std::vector<Block> soc_, psd_;
-  Eigen::VectorXd w_;        // R₊: √(s/z); Q: v (per cone, at the cone's rows).
-  std::vector<double> eta_;  // Q: η per cone.
+  Eigen::VectorXd w_;                    // R₊: √(s/z); Q: v (per cone, at the cone's rows).
+  std::vector<double> eta_;              // Q: η per cone.
+  std::vector<double> inv_eta_;          // Q: η⁻¹ per cone.
+  std::vector<double> lambda_residual_;  // Q: λ₀² − ‖λ₁‖² per cone.
   mutable std::vector<PsdScaling> psd_scaling_;  // Work matrices are scratch for const methods.
   Eigen::VectorXd lambda_;
 };

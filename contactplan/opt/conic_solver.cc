@@ -358,17 +358,21 @@ void ConicSolver::Impl::Equilibrate() {
   for (int it = 0; opt.equilibrate && it < opt.equilibrate_iterations; ++it) {
     col_scale.setZero();
     row_scale.setZero();
+    // Column j's maximum is accumulated locally: P is upper triangular, so earlier columns never
+    // reach row j, and later ones update the value stored here.
     for (int j = 0; j < n; ++j) {
+      double max_j = col_scale[j];
       for (int k = po[j]; k < po[j + 1]; ++k) {
         const double a = std::abs(pv[k]);
-        col_scale[j] = std::max(col_scale[j], a);
-        col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
+        max_j = std::max(max_j, a);
+        if (pi[k] != j) col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
       }
       for (int k = ao[j]; k < ao[j + 1]; ++k) {
         const double a = std::abs(av[k]);
-        col_scale[j] = std::max(col_scale[j], a);
+        max_j = std::max(max_j, a);
         row_scale[ai[k]] = std::max(row_scale[ai[k]], a);
       }
+      col_scale[j] = max_j;
     }
     for (int j = 0; j < n; ++j) col_scale[j] = clamp_inv_sqrt(col_scale[j]);
     for (int i = 0; i < m; ++i) row_scale[i] = clamp_inv_sqrt(row_scale[i]);
@@ -379,8 +383,9 @@ void ConicSolver::Impl::Equilibrate() {
       }
     }
     for (int j = 0; j < n; ++j) {
-      for (int k = po[j]; k < po[j + 1]; ++k) pv[k] *= col_scale[pi[k]] * col_scale[j];
-      for (int k = ao[j]; k < ao[j + 1]; ++k) av[k] *= row_scale[ai[k]] * col_scale[j];
+      const double scale_j = col_scale[j];
+      for (int k = po[j]; k < po[j + 1]; ++k) pv[k] *= col_scale[pi[k]] * scale_j;
+      for (int k = ao[j]; k < ao[j + 1]; ++k) av[k] *= row_scale[ai[k]] * scale_j;
     }
     D.array() *= col_scale.array();
     E.array() *= row_scale.array();
@@ -390,10 +395,13 @@ void ConicSolver::Impl::Equilibrate() {
   if (opt.equilibrate && n > 0) {
     col_scale.setZero();
     for (int j = 0; j < n; ++j) {
+      double max_j = col_scale[j];
       for (int k = po[j]; k < po[j + 1]; ++k) {
-        col_scale[j] = std::max(col_scale[j], std::abs(pv[k]));
-        col_scale[pi[k]] = std::max(col_scale[pi[k]], std::abs(pv[k]));
+        const double a = std::abs(pv[k]);
+        max_j = std::max(max_j, a);
+        if (pi[k] != j) col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
       }
+      col_scale[j] = max_j;
     }
     const double scale = std::max(col_scale.mean(), InfNorm(chat));
     cs = scale > 0.0 ? std::clamp(1.0 / scale, lo, hi) : 1.0;

@@ -142,7 +142,9 @@ struct SolverOptions {
   double equilibrate_min_scaling = 1e-4;  // Bounds on every diagonal scaling factor.
   double equilibrate_max_scaling = 1e4;
 
-  double static_regularization = 1e-8;         // δ on the diagonal of the KKT matrix.
+  double static_regularization = 1e-8;         // δ on the diagonal of the KKT matrix (dense
+                                               // path without zero-cone rows: only when the
+                                               // unregularized P + GᵀG is singular, kkt.h).
   double dynamic_regularization_eps = 1e-13;   // Pivots with |d| below this (or wrong sign)...
   double dynamic_regularization_delta = 2e-7;  // ...are replaced by ±this (dense path).
   int refinement_max_iterations = 10;          // Iterative refinement passes per KKT solve.

@@ -16,19 +16,18 @@ void DenseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Sparse
   G_.setZero(m_ - m0_, n_);
   L_.setZero(n_ + m0_, n_ + m0_);
   d_.setZero(n_ + m0_);
+  diag_.setZero(n_);
   t_.setZero(m_);
   u_.setZero(m_);
   rhs_.setZero(n_ + m0_);
 }
 
-bool DenseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
-                      const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
-                      const KktRegularization& reg) {
-  const int N = n_ + m0_;
+void DenseKkt::Assemble(const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
+                        double delta) {
   const int mi = m_ - m0_;
   auto L11 = L_.topLeftCorner(n_, n_);
   L11.triangularView<Eigen::Lower>() = Pd;
-  L11.diagonal().array() += reg.static_delta;
+  L11.diagonal().array() += delta;
   if (mi > 0) {
     cones.ScaleRowsWinvT(Ad, &G_);
     L11.selfadjointView<Eigen::Lower>().rankUpdate(G_.transpose());
@@ -36,13 +35,31 @@ bool DenseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseM
   if (m0_ > 0) {
     L_.bottomLeftCorner(m0_, n_) = Ad.topRows(m0_);
     L_.bottomRightCorner(m0_, m0_).triangularView<Eigen::Lower>().setZero();
-    L_.bottomRightCorner(m0_, m0_).diagonal().setConstant(-reg.static_delta);
+    L_.bottomRightCorner(m0_, m0_).diagonal().setConstant(-delta);
   }
+}
+
+bool DenseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                      const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
+                      const KktRegularization& reg) {
+  if (m0_ == 0) {
+    // K_0 = P + GᵀG is positive semidefinite: try it without δ, keeping each pivot's diagonal.
+    Assemble(Pd, Ad, cones, 0.0);
+    diag_ = L_.diagonal();
+    if (Ldlt(reg, true)) return true;
+  }
+  Assemble(Pd, Ad, cones, reg.static_delta);
+  return Ldlt(reg, false);
+}
+
+bool DenseKkt::Ldlt(const KktRegularization& reg, bool unregularized) {
   // Right-looking LDLᵀ without pivoting on the lower triangle.
+  const int N = n_ + m0_;
   for (int j = 0; j < N; ++j) {
     const double sign = j < n_ ? 1.0 : -1.0;
     double dj = L_(j, j);
     if (!std::isfinite(dj)) return false;
+    if (unregularized && !(dj > kRelativePivot * diag_[j])) return false;
     if (sign * dj < reg.dynamic_eps) dj = sign * reg.dynamic_delta;
     d_[j] = dj;
     const int below = N - j - 1;

@@ -17,7 +17,11 @@
 //
 // by an in-place LDLᵀ without pivoting: pivots of the first block are positive, of the second
 // negative; a pivot of the wrong sign or with |d| < ε is replaced by ±δ_dyn (dynamic
-// regularization). No heap allocation after Analyze.
+// regularization). Without zero-cone rows the matrix is M = P + GᵀG ⪰ 0 and is first factored
+// with δ = 0: the first solve then carries rounding only, not the O(δ‖M⁻¹‖) error that the
+// caller's refinement against K would have to remove with extra solves. Only when a pivot d_j
+// falls to kRelativePivot·M_jj or below (M numerically singular) is it factored again with δ.
+// No heap allocation after Analyze.
 //
 // SparseKkt (large problems): assembles the upper triangle of the full matrix (second-order and PSD
 // cones as dense H blocks) and factors it with CHOLMOD's simplicial LDLᵀ under an AMD ordering; the
@@ -92,10 +96,21 @@ class DenseKkt final : public KktSolver {
              Eigen::VectorXd* dx, Eigen::VectorXd* dz) override;
 
  private:
+  // L_ ← lower triangle of the reduced matrix with static regularization `delta`.
+  void Assemble(const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
+                double delta);
+  // LDLᵀ of L_ in place; false on a non-finite pivot or, when `unregularized`, on a pivot
+  // d_j ≤ kRelativePivot·diag_j.
+  bool Ldlt(const KktRegularization& reg, bool unregularized);
+
+  // A pivot at or below this fraction of its diagonal entry means a numerically dependent column
+  // (as in NormalKkt).
+  static constexpr double kRelativePivot = 1e-13;
   int n_ = 0, m_ = 0, m0_ = 0;
   Eigen::MatrixXd G_;  // W⁻ᵀ A_I, (m − m0) × n.
   Eigen::MatrixXd L_;  // Reduced matrix, overwritten by its unit lower factor (strict part) and D.
   Eigen::VectorXd d_;  // D.
+  Eigen::VectorXd diag_;  // Diagonal of the unregularized P + GᵀG (no zero-cone rows).
   Eigen::VectorXd t_, u_, rhs_;
 };
 

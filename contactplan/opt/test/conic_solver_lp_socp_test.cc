@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "contactplan/io/error.h"
 #include "contactplan/opt/conic_solver.h"
@@ -169,6 +170,15 @@ TEST(ConicSolver, DenseAndSparsePathsAgree) {
     EXPECT_LE((rd.y - rs.y).lpNorm<Eigen::Infinity>(), 1e-6) << "seed " << seed;
     EXPECT_NEAR(rd.primal_objective, rs.primal_objective,
                 1e-7 * (1 + std::abs(rd.primal_objective)));
+  }
+}
+
+TEST(ConicSolver, CqdcShapedSocpsTakeTheDensePath) {
+  for (const auto& [n, contacts] : {std::pair{22, 20}, std::pair{60, 40}}) {
+    ConicSolver solver;
+    solver.Setup(testing::RandomCqdcProblem(n, contacts, 1), SolverOptions());
+    EXPECT_EQ(solver.kkt_method(), KktMethod::kDense) << "n " << n << ", contacts " << contacts;
+    EXPECT_EQ(solver.Solve().status, SolveStatus::kSolved) << solver.result().summary();
   }
 }
 

@@ -244,7 +244,7 @@ sim::CqdcOptions ResolveOptions(const model::Model& model, const py::object& opt
     if (key.empty() || key[0] == '_' || !py::hasattr(resolved, key.c_str()) || key == "from_task") {
       throw io::InputError("", "options['" + key + "']",
                            "expected one of mode, cone, kappa, mass_scale, include_dJ_dq, "
-                           "dJ_dq_step");
+                           "dJ_dq_step, warm_start");
     }
     resolved.attr(key.c_str()) = item.second;
   }
@@ -257,7 +257,7 @@ void BindOptions(py::module_& m) {
       "Options of the CQDC step (contactplan/sim/cqdc.h). Defaults are the C++ defaults;\n"
       "SimulatorOptions.from_task(model) gives the task's sim section.")
       .def(py::init([](const std::string& mode, const std::string& cone, double kappa,
-                       double mass_scale, bool include_dJ_dq, double dJ_dq_step) {
+                       double mass_scale, bool include_dJ_dq, double dJ_dq_step, bool warm_start) {
              sim::CqdcOptions o;
              o.mode = ParseStepMode(mode, "mode");
              o.barrier.cone = o.exact.cone = ParseConeModel(cone, "cone");
@@ -265,14 +265,15 @@ void BindOptions(py::module_& m) {
              o.mass_scale = mass_scale;
              o.include_dJ_dq = include_dJ_dq;
              o.dJ_dq_step = dJ_dq_step;
+             o.warm_start = warm_start;
              CheckOptions(o);
              return o;
            }),
            py::arg("mode") = "smoothed", py::arg("cone") = "icecream", py::arg("kappa") = 100.0,
            py::arg("mass_scale") = 1.0, py::arg("include_dJ_dq") = false,
-           py::arg("dJ_dq_step") = 1e-6,
+           py::arg("dJ_dq_step") = 1e-6, py::arg("warm_start") = false,
            "SimulatorOptions(mode='smoothed', cone='icecream', kappa=100.0, mass_scale=1.0,\n"
-           "                 include_dJ_dq=False, dJ_dq_step=1e-6)\n\n"
+           "                 include_dJ_dq=False, dJ_dq_step=1e-6, warm_start=False)\n\n"
            "Raises InputError (a ValueError) for an unknown mode or cone, kappa <= 0,\n"
            "mass_scale < 0 or dJ_dq_step <= 0.")
       .def_static(
@@ -322,12 +323,17 @@ void BindOptions(py::module_& m) {
             o = changed;
           },
           "Central-difference step for ∂J/∂q.")
+      .def_readwrite("warm_start", &sim::CqdcOptions::warm_start,
+                     "Smoothed mode: start Newton from the previous step's v* when it is the\n"
+                     "best start (fewer Newton steps along a rollout; results then depend on\n"
+                     "the previous step within the Newton tolerance). Off by default.")
       .def("__repr__", [](const sim::CqdcOptions& o) {
         return "SimulatorOptions(mode='" + std::string(ToString(o.mode)) + "', cone='" +
                ToString(o.barrier.cone) +
                "', kappa=" + std::string(py::repr(py::float_(o.barrier.kappa))) +
                ", mass_scale=" + std::string(py::repr(py::float_(o.mass_scale))) +
-               ", include_dJ_dq=" + (o.include_dJ_dq ? "True" : "False") + ")";
+               ", include_dJ_dq=" + (o.include_dJ_dq ? "True" : "False") +
+               ", warm_start=" + (o.warm_start ? "True" : "False") + ")";
       });
 }
 
@@ -481,6 +487,16 @@ void BindSim(py::module_& m) {
           "step_with_derivatives(q, u) -> StepResult\n\n"
           "As step, and also A = ∂q+/∂q (nq, nq; on quaternion tangent directions),\n"
           "B = ∂q+/∂u (nq, nq_r) and dlambda_du = ∂λ/∂u (n_λ, nq_r), when the step solved.")
+      .def(
+          "clear_warm_start",
+          [](Simulator& s) {
+            py::gil_scoped_release release;
+            const std::lock_guard<std::mutex> lock(s.mutex());
+            s.simulator().ClearWarmStart();
+          },
+          "clear_warm_start()\n\n"
+          "Forgets the previous step's v* (SimulatorOptions.warm_start): the next step\n"
+          "starts cold.")
       .def("rollout", &Rollout, py::arg("q0"), py::arg("U"),
            "rollout(q0, U) -> RolloutResult\n\n"
            "q_{k+1} = f(q_k, u_k) for the rows u_k of U (T, nq_r) from q0 (nq,); stops at\n"

@@ -151,6 +151,57 @@ class DerivativesMatchFiniteDifferencesTest(unittest.TestCase):
         np.testing.assert_allclose(result.A, A_fd, rtol=1e-4, atol=1e-4)
 
 
+class WarmStartTest(unittest.TestCase):
+
+    def test_warm_steps_equal_cold_ones(self):
+        # The warm start changes where Newton starts, not where it ends: the
+        # same steps to the Newton tolerance, along a rollout and for nearby
+        # commands from one state (as a planner's candidates are), the latter
+        # with fewer Newton steps.
+        model = planar_hand()
+        cold = contactplan.Simulator(model)
+        warm = contactplan.Simulator(model, {"warm_start": True})
+        self.assertTrue(warm.options.warm_start)
+        self.assertFalse(cold.options.warm_start)
+
+        def assert_same(a, b):
+            self.assertEqual(b.status, "solved")
+            np.testing.assert_allclose(b.q_next, a.q_next, rtol=0, atol=1e-9)
+            # λ = (2/κ)·w/(w0² − ‖w_t‖²) amplifies the O(λ_Newton) error in v.
+            np.testing.assert_allclose(b.lambda_, a.lambda_, rtol=1e-6,
+                                       atol=1e-9)
+
+        q_cold = q_warm = model.q_start
+        for k in range(6):
+            a, b = cold.step(q_cold, SQUEEZE), warm.step(q_warm, SQUEEZE)
+            with self.subTest(rollout_step=k):
+                assert_same(a, b)
+            q_cold, q_warm = a.q_next, b.q_next
+        warm.clear_warm_start()
+        cold_iterations = warm_iterations = 0
+        for k in range(6):
+            u = SQUEEZE * (1.0 + 1e-3 * k)
+            a, b = cold.step(model.q_start, u), warm.step(model.q_start, u)
+            with self.subTest(command=k):
+                assert_same(a, b)
+            cold_iterations += a.iterations
+            warm_iterations += b.iterations
+        self.assertLess(warm_iterations, cold_iterations)
+
+    def test_clear_warm_start_restores_the_cold_step(self):
+        model = planar_hand()
+        cold = contactplan.Simulator(model)
+        warm = contactplan.Simulator(model, {"warm_start": True})
+        q = model.q_start
+        first = cold.step(q, SQUEEZE)
+        warm.step(q, SQUEEZE)
+        self.assertEqual(warm.step(q, SQUEEZE).iterations, 0)
+        warm.clear_warm_start()
+        again = warm.step(q, SQUEEZE)
+        self.assertEqual(again.iterations, first.iterations)
+        np.testing.assert_array_equal(again.q_next, first.q_next)
+
+
 class OptionsTest(unittest.TestCase):
 
     def test_none_dict_and_object_options(self):

@@ -538,15 +538,20 @@ void ConeSet::ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const
   }
 }
 
-void ConeSet::SecondOrderHBlock(int c, Eigen::MatrixXd* H) const {
+void ConeSet::SecondOrderHBlock(int c, Eigen::Ref<Eigen::MatrixXd> H) const {
   const Block& block = soc_[c];
   const int k = block.dim;
-  H->resize(k, k);
-  const Eigen::Map<const Eigen::VectorXd> w(w_.data() + block.offset, k);
-  Eigen::MatrixXd W = 2.0 * w * w.transpose();
-  W(0, 0) -= 1.0;
-  for (int i = 1; i < k; ++i) W(i, i) += 1.0;
-  H->noalias() = eta_[c] * eta_[c] * W * W;
+  const double* w = w_.data() + block.offset;
+  double ww = 0.0;
+  for (int i = 0; i < k; ++i) ww += w[i] * w[i];
+  const double eta2 = eta_[c] * eta_[c];
+  const auto jw = [w](int i) { return i == 0 ? w[0] : -w[i]; };
+  for (int j = 0; j < k; ++j) {
+    for (int i = 0; i < k; ++i) {
+      H(i, j) = eta2 * (4.0 * ww * w[i] * w[j] - 2.0 * (w[i] * jw(j) + jw(i) * w[j]) +
+                        (i == j ? 1.0 : 0.0));
+    }
+  }
 }
 
 double ConeSet::SecondOrderHinv(int c, double* u) const {
@@ -557,11 +562,10 @@ double ConeSet::SecondOrderHinv(int c, double* u) const {
   return 1.0 / (eta_[c] * eta_[c]);
 }
 
-void ConeSet::PsdHBlock(int c, Eigen::MatrixXd* H) const {
+void ConeSet::PsdHBlock(int c, Eigen::Ref<Eigen::MatrixXd> H) const {
   // H(X) = Q X Q, Q = R Rᵀ: the svec basis element of (i, j) maps to
   // q_i q_iᵀ (i = j) or (q_i q_jᵀ + q_j q_iᵀ) / √2 (i ≠ j).
   const Block& block = psd_[c];
-  H->resize(block.dim, block.dim);
   const PsdScaling& sc = psd_scaling_[c];
   const int p = block.side;
   const Eigen::MatrixXd& Q = sc.Q;
@@ -575,7 +579,7 @@ void ConeSet::PsdHBlock(int c, Eigen::MatrixXd* H) const {
         X.noalias() =
             (Q.col(i) * Q.col(j).transpose() + Q.col(j) * Q.col(i).transpose()) / std::sqrt(2.0);
       }
-      Svec(X, H->col(col).data());
+      Svec(X, H.col(col).data());
     }
   }
 }

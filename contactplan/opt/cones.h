@@ -92,10 +92,11 @@ class ConeSet {
 
   // G = W⁻ᵀ A_I for the rows I of the nonzero cones (A has m rows; G has m − z rows).
   void ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const;
-  // Dense H block (dim × dim) of second-order cone `c` / PSD cone `c` (indices into the block
-  // lists).
-  void SecondOrderHBlock(int c, Eigen::MatrixXd* H) const;
-  void PsdHBlock(int c, Eigen::MatrixXd* H) const;
+  // Dense H block (dim × dim, written into H of that size) of second-order cone `c` / PSD cone `c`
+  // (indices into the block lists). Second order: H = η² W̄², W̄ = 2wwᵀ − J, evaluated as
+  // η² (4‖w‖² wwᵀ − 2 w (Jw)ᵀ − 2 (Jw) wᵀ + I) (J² = I) without temporaries.
+  void SecondOrderHBlock(int c, Eigen::Ref<Eigen::MatrixXd> H) const;
+  void PsdHBlock(int c, Eigen::Ref<Eigen::MatrixXd> H) const;
   // H_ii of nonnegative row i (w_i²).
   double NonnegativeH(int i) const { return w_[i] * w_[i]; }
   // Second-order cone `c`: H⁻¹ = η⁻² (2 u uᵀ − J) with u = J w̄ (w̄ = 2 v₀ v − e from v of the

@@ -1096,21 +1096,47 @@ void ConicSolver::Setup(const ConicProblem& problem, const SolverOptions& option
   impl_->setup_done = true;
 }
 
+namespace {
+
+// The field of `problem` whose structure differs from `setup` (the problem as normalized by
+// Setup), or nullptr when cones and patterns all match.
+const char* StructureMismatch(const ConicProblem& problem, const ConicProblem& setup) {
+  const ConeSpec& a = problem.cones;
+  const ConeSpec& b = setup.cones;
+  if (!(a.zero == b.zero && a.nonnegative == b.nonnegative && a.second_order == b.second_order &&
+        a.rotated == b.rotated && a.psd == b.psd)) {
+    return "cones";
+  }
+  if (!(problem.A.isCompressed() && SamePattern(problem.A, setup.A))) return "A";
+  const bool p_empty = problem.P.rows() == 0 || problem.P.nonZeros() == 0;
+  if (!(p_empty && setup.P.nonZeros() == 0) &&
+      !(problem.P.isCompressed() && SamePattern(problem.P, setup.P))) {
+    return "P";
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+bool ConicSolver::HasStructure(const ConicProblem& problem) const {
+  return impl_->setup_done && StructureMismatch(problem, impl_->orig) == nullptr;
+}
+
+void ConicSolver::set_time_limit_s(double seconds) { impl_->opt.time_limit_s = seconds; }
+
 void ConicSolver::UpdateData(const ConicProblem& problem) {
   Impl& im = *impl_;
   if (!im.setup_done) throw std::logic_error("ConicSolver::UpdateData before Setup");
   Validate(problem);
-  const ConeSpec& a = problem.cones;
-  const ConeSpec& b = im.orig.cones;
-  Require(a.zero == b.zero && a.nonnegative == b.nonnegative && a.second_order == b.second_order &&
-              a.rotated == b.rotated && a.psd == b.psd,
-          "cones", "the cones given to Setup");
-  Require(problem.A.isCompressed() && SamePattern(problem.A, im.orig.A), "A",
-          "the (compressed) sparsity pattern given to Setup");
+  const char* mismatch = StructureMismatch(problem, im.orig);
+  if (mismatch != nullptr) {
+    Require(false, mismatch,
+            std::strcmp(mismatch, "cones") == 0
+                ? "the cones given to Setup"
+                : "the (compressed) sparsity pattern given to Setup");
+  }
   const bool p_empty = problem.P.rows() == 0 || problem.P.nonZeros() == 0;
   if (!(p_empty && im.orig.P.nonZeros() == 0)) {
-    Require(problem.P.isCompressed() && SamePattern(problem.P, im.orig.P), "P",
-            "the (compressed) sparsity pattern given to Setup");
     std::copy(problem.P.valuePtr(), problem.P.valuePtr() + problem.P.nonZeros(),
               im.orig.P.valuePtr());
   }

@@ -207,8 +207,14 @@ class ConicSolver {
   // entries below the diagonal, or malformed cones.
   void Setup(const ConicProblem& problem, const SolverOptions& options);
   // New numerical values with the sparsity patterns and cones given to Setup (no symbolic work, no
-  // heap allocation in the dense path); throws io::InputError when the structure differs.
+  // heap allocation in the dense path); throws io::InputError when the structure differs
+  // (HasStructure is false).
   void UpdateData(const ConicProblem& problem);
+  // True when `problem` has the cones and the (compressed) sparsity patterns of P and A given to
+  // Setup, i.e. when UpdateData accepts its structure; false before Setup. Costs O(nnz) compares.
+  bool HasStructure(const ConicProblem& problem) const;
+  // SolverOptions::time_limit_s for the later solves (e.g. what remains of an outer budget).
+  void set_time_limit_s(double seconds);
 
   const SolveResult& Solve();  // Cold start.
   // Warm start from a guess in the problem's coordinates (e.g. a previous solution); s0 and y0 are

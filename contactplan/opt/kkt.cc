@@ -408,7 +408,7 @@ struct SparseKkt::Cholmod {
   cholmod_common common;
   cholmod_sparse* K = nullptr;
   cholmod_factor* L = nullptr;
-  cholmod_dense* B = nullptr;
+  cholmod_dense* B = nullptr;  // Right-hand side, solution and cholmod_solve2 workspace.
   cholmod_dense* X = nullptr;
   cholmod_dense* Y = nullptr;
   cholmod_dense* E = nullptr;
@@ -418,8 +418,6 @@ SparseKkt::SparseKkt() : cm_(new Cholmod) {
   cholmod_start(&cm_->common);
   cm_->common.print = 0;
   cm_->common.nmethods = 1;
-  cm_->common.method[0].ordering = CHOLMOD_AMD;
-  cm_->common.postorder = 1;
   cm_->common.supernodal = CHOLMOD_SIMPLICIAL;
   cm_->common.final_ll = 0;
 }
@@ -428,10 +426,9 @@ SparseKkt::~SparseKkt() {
   cholmod_common* c = &cm_->common;
   if (cm_->K) cholmod_free_sparse(&cm_->K, c);
   if (cm_->L) cholmod_free_factor(&cm_->L, c);
-  if (cm_->B) cholmod_free_dense(&cm_->B, c);
-  if (cm_->X) cholmod_free_dense(&cm_->X, c);
-  if (cm_->Y) cholmod_free_dense(&cm_->Y, c);
-  if (cm_->E) cholmod_free_dense(&cm_->E, c);
+  for (cholmod_dense** d : {&cm_->B, &cm_->X, &cm_->Y, &cm_->E}) {
+    if (*d) cholmod_free_dense(d, c);
+  }
   cholmod_finish(c);
   delete cm_;
 }
@@ -483,31 +480,88 @@ void SparseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
     diag_pos_[n_ + i] = static_cast<int>(row_idx.size()) - 1;
     col_ptr[n_ + i + 1] = static_cast<int>(row_idx.size());
   }
+  // AMD (postordered) ordering p of K, then the upper triangle of K(p, p) with sorted columns:
+  // factored in natural order, CHOLMOD neither permutes nor transposes it per factorization.
   cholmod_common* c = &cm_->common;
   if (cm_->K) cholmod_free_sparse(&cm_->K, c);
   if (cm_->L) cholmod_free_factor(&cm_->L, c);
-  if (cm_->B) cholmod_free_dense(&cm_->B, c);
-  cm_->K = cholmod_allocate_sparse(N, N, row_idx.size(), 1, 1, 1, CHOLMOD_REAL, c);
+  const size_t nnz = row_idx.size();
+  cholmod_sparse pattern{};
+  pattern.nrow = pattern.ncol = N;
+  pattern.nzmax = nnz;
+  pattern.p = col_ptr.data();
+  pattern.i = row_idx.data();
+  pattern.stype = 1;
+  pattern.itype = CHOLMOD_INT;
+  pattern.xtype = CHOLMOD_PATTERN;
+  pattern.dtype = CHOLMOD_DOUBLE;
+  pattern.sorted = 1;
+  pattern.packed = 1;
+  c->method[0].ordering = CHOLMOD_AMD;
+  c->postorder = 1;
+  cholmod_factor* ordering = cholmod_analyze(&pattern, c);
+  if (!ordering) throw std::runtime_error("CHOLMOD: ordering of the KKT matrix failed");
+  const int* p = static_cast<const int*>(ordering->Perm);
+  perm_.assign(p, p + N);
+  cholmod_free_factor(&ordering, c);
+  std::vector<int> perm_inv(N);
+  for (int k = 0; k < N; ++k) perm_inv[perm_[k]] = k;
+  struct Entry {
+    int row, col, pos;  // In K(p, p) (row ≤ col); position in K.
+  };
+  std::vector<Entry> by_row(nnz), entries(nnz);
+  for (int j = 0; j < N; ++j) {
+    for (int k = col_ptr[j]; k < col_ptr[j + 1]; ++k) {
+      const int r = perm_inv[row_idx[k]], q = perm_inv[j];
+      entries[k] = {std::min(r, q), std::max(r, q), k};
+    }
+  }
+  // Counting sort by row, then a stable one by column: entries ordered by (column, row).
+  const auto counting_sort = [N](const std::vector<Entry>& in, int Entry::*key,
+                                 std::vector<Entry>* out) {
+    std::vector<int> start(N + 1, 0);
+    for (const Entry& e : in) ++start[e.*key + 1];
+    for (int j = 0; j < N; ++j) start[j + 1] += start[j];
+    for (const Entry& e : in) (*out)[start[e.*key]++] = e;
+  };
+  counting_sort(entries, &Entry::row, &by_row);
+  counting_sort(by_row, &Entry::col, &entries);
+  cm_->K = cholmod_allocate_sparse(N, N, nnz, 1, 1, 1, CHOLMOD_REAL, c);
   if (!cm_->K) throw std::runtime_error("CHOLMOD: out of memory allocating the KKT matrix");
   int* Kp = static_cast<int*>(cm_->K->p);
   int* Ki = static_cast<int*>(cm_->K->i);
-  for (int j = 0; j <= N; ++j) Kp[j] = col_ptr[j];
-  for (size_t k = 0; k < row_idx.size(); ++k) Ki[k] = row_idx[k];
   double* Kx = static_cast<double*>(cm_->K->x);
-  for (size_t k = 0; k < row_idx.size(); ++k) Kx[k] = 0.0;
-  for (int j = 0; j < N; ++j) Kx[diag_pos_[j]] = j < n_ ? 1.0 : -1.0;
+  k_pos_.resize(nnz);
+  std::fill(Kp, Kp + N + 1, 0);
+  for (size_t k = 0; k < nnz; ++k) {
+    const Entry& e = entries[k];
+    ++Kp[e.col + 1];
+    Ki[k] = e.row;
+    k_pos_[e.pos] = static_cast<int>(k);
+    Kx[k] = e.row == e.col ? (perm_[e.row] < n_ ? 1.0 : -1.0) : 0.0;
+  }
+  for (int j = 0; j < N; ++j) Kp[j + 1] += Kp[j];
+  kx_.assign(nnz, 0.0);
+  c->method[0].ordering = CHOLMOD_NATURAL;
+  c->postorder = 0;
   cm_->L = cholmod_analyze(cm_->K, c);
   if (!cm_->L) throw std::runtime_error("CHOLMOD: symbolic analysis of the KKT matrix failed");
+  if (cm_->B) cholmod_free_dense(&cm_->B, c);
   cm_->B = cholmod_allocate_dense(N, 1, N, CHOLMOD_REAL, c);
+  int max_block = 0;
+  for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
+    for (const ConeSet::Block& b : *blocks) max_block = std::max(max_block, b.dim);
+  }
+  H_block_.setZero(max_block, max_block);
 }
 
 bool SparseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
                        const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
                        const KktRegularization& reg) {
   cholmod_common* c = &cm_->common;
-  double* Kx = static_cast<double*>(cm_->K->x);
-  const size_t nnz = static_cast<int*>(cm_->K->p)[n_ + m_];
-  for (size_t k = 0; k < nnz; ++k) Kx[k] = 0.0;
+  double* Kx = kx_.data();
+  const size_t nnz = kx_.size();
+  std::fill(Kx, Kx + nnz, 0.0);
   for (size_t k = 0; k < p_pos_.size(); ++k) Kx[p_pos_[k]] += P.valuePtr()[k];
   for (size_t k = 0; k < a_pos_.size(); ++k) Kx[a_pos_[k]] = A.valuePtr()[k];
   for (int j = 0; j < n_; ++j) Kx[diag_pos_[j]] += reg.static_delta;
@@ -525,14 +579,16 @@ bool SparseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::Sparse
   };
   const auto& soc = cones.second_order_blocks();
   for (size_t k = 0; k < soc.size(); ++k) {
-    cones.SecondOrderHBlock(static_cast<int>(k), &H_block_);
+    cones.SecondOrderHBlock(static_cast<int>(k), H_block_.topLeftCorner(soc[k].dim, soc[k].dim));
     fill_block(soc[k]);
   }
   const auto& psd = cones.psd_blocks();
   for (size_t k = 0; k < psd.size(); ++k) {
-    cones.PsdHBlock(static_cast<int>(k), &H_block_);
+    cones.PsdHBlock(static_cast<int>(k), H_block_.topLeftCorner(psd[k].dim, psd[k].dim));
     fill_block(psd[k]);
   }
+  double* Kpx = static_cast<double*>(cm_->K->x);
+  for (size_t k = 0; k < nnz; ++k) Kpx[k_pos_[k]] = Kx[k];
   c->dbound = reg.dynamic_eps;
   if (!cholmod_factorize(cm_->K, cm_->L, c) || c->status < CHOLMOD_OK ||
       c->status == CHOLMOD_NOT_POSDEF) {
@@ -540,25 +596,30 @@ bool SparseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::Sparse
   }
   // Quasi-definite inertia: the pivot of an x row must be positive, of a z row negative.
   const int* Lp = static_cast<const int*>(cm_->L->p);
-  const int* perm = static_cast<const int*>(cm_->L->Perm);
   const double* Lx = static_cast<const double*>(cm_->L->x);
   for (int j = 0; j < n_ + m_; ++j) {
     const double d = Lx[Lp[j]];
-    if (!std::isfinite(d) || (perm[j] < n_) != (d > 0.0)) return false;
+    if (!std::isfinite(d) || (perm_[j] < n_) != (d > 0.0)) return false;
   }
   return true;
 }
 
 void SparseKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eigen::VectorXd& r_z,
                       Eigen::VectorXd* dx, Eigen::VectorXd* dz) {
+  // K⁻¹ r = pᵀ K(p, p)⁻¹ r(p): entry k of the permuted vectors is entry perm_[k] of K's.
   double* b = static_cast<double*>(cm_->B->x);
-  for (int i = 0; i < n_; ++i) b[i] = r_x[i];
-  for (int i = 0; i < m_; ++i) b[n_ + i] = r_z[i];
+  const int N = n_ + m_;
+  for (int k = 0; k < N; ++k) b[k] = perm_[k] < n_ ? r_x[perm_[k]] : r_z[perm_[k] - n_];
   cholmod_solve2(CHOLMOD_A, cm_->L, cm_->B, nullptr, &cm_->X, nullptr, &cm_->Y, &cm_->E,
                  &cm_->common);
   const double* x = static_cast<const double*>(cm_->X->x);
-  for (int i = 0; i < n_; ++i) (*dx)[i] = x[i];
-  for (int i = 0; i < m_; ++i) (*dz)[i] = x[n_ + i];
+  for (int k = 0; k < N; ++k) {
+    if (perm_[k] < n_) {
+      (*dx)[perm_[k]] = x[k];
+    } else {
+      (*dz)[perm_[k] - n_] = x[k];
+    }
+  }
 }
 
 }  // namespace contactplan::opt

@@ -24,8 +24,11 @@
 // No heap allocation after Analyze.
 //
 // SparseKkt (large problems): assembles the upper triangle of the full matrix (second-order and PSD
-// cones as dense H blocks) and factors it with CHOLMOD's simplicial LDLᵀ under an AMD ordering; the
-// symbolic analysis is done once per sparsity pattern and reused by every numeric factorization.
+// cones as dense H blocks) and factors it with CHOLMOD's simplicial LDLᵀ under an AMD ordering p;
+// the ordering and symbolic analysis are done once per sparsity pattern and reused by every
+// numeric factorization. The values are scattered straight into the upper triangle of K(p, p),
+// which CHOLMOD factors in its natural order (no permuted transpose, no allocation per Factor);
+// a solve is K⁻¹r = pᵀ K(p, p)⁻¹ r(p).
 // CHOLMOD's `dbound` bounds |d| from below (dynamic regularization) and a pivot of the wrong
 // inertia makes Factor fail, so the caller can raise δ.
 //
@@ -196,7 +199,10 @@ class SparseKkt final : public KktSolver {
   std::vector<int> a_pos_;      // Value k of A (column-major order) → position in K.
   std::vector<int> diag_pos_;   // Diagonal (j, j) of K → position.
   std::vector<int> block_pos_;  // Per dense H block column: position of its first in-block entry.
-  Eigen::MatrixXd H_block_;
+  std::vector<int> perm_;       // AMD ordering p: row k of K(p, p) is row perm_[k] of K.
+  std::vector<int> k_pos_;      // Position in K → position in the upper triangle of K(p, p).
+  std::vector<double> kx_;      // Values of K (upper triangle, K's own column order).
+  Eigen::MatrixXd H_block_;     // Largest cone's dim × dim (allocated at Analyze).
 };
 
 }  // namespace contactplan::opt

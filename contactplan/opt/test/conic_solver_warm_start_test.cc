@@ -65,11 +65,27 @@ TEST(ConicSolverReuse, UpdateDataRejectsADifferentStructure) {
   solver.Setup(pr, {});
   ConicProblem other = pr;
   other.cones.second_order = {3, 6};
+  EXPECT_FALSE(solver.HasStructure(other));
   EXPECT_THROW(solver.UpdateData(other), io::InputError);
   other = pr;
   other.A.coeffRef(0, 0) = 0.0;
   other.A.prune(0.0);
+  EXPECT_FALSE(solver.HasStructure(other));
   EXPECT_THROW(solver.UpdateData(other), io::InputError);
+}
+
+TEST(ConicSolverReuse, HasStructureIsTrueForNewValuesOnTheSamePatterns) {
+  const ConicProblem pr = testing::RandomCqdcProblem(8, 3, 1);
+  ConicSolver solver;
+  EXPECT_FALSE(solver.HasStructure(pr));
+  SolverOptions o;
+  o.kkt_method = KktMethod::kSparse;
+  solver.Setup(pr, o);
+  EXPECT_TRUE(solver.HasStructure(pr));
+  const ConicProblem next = NextStep(pr, 0.05);
+  EXPECT_TRUE(solver.HasStructure(next));
+  solver.UpdateData(next);
+  EXPECT_EQ(solver.Solve().status, SolveStatus::kSolved);
 }
 
 }  // namespace

@@ -298,6 +298,9 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
   result.status = TrajoptStatus::kMaxIterations;
   Eigen::SparseMatrix<double> P_cost;
   Eigen::VectorXd c_cost;
+  // Reused while the subproblem keeps its cones and sparsity patterns (no new ordering or symbolic
+  // analysis); UpdateData + Solve gives the same solution as a fresh Setup + Solve.
+  opt::ConicSolver conic;
   for (int i = 0; i < options_.max_iterations; ++i) {
     if (cost <= options_.cost_tolerance) {
       result.status = TrajoptStatus::kConverged;
@@ -327,10 +330,17 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
     phase = Clock::now();
     const opt::ConicProblem problem = BuildTrajoptSubproblem(
         *model_, goal_, options_, models, result.q, result.u, u_prev, epsilon, &P_cost, &c_cost);
-    opt::SolverOptions solver = options_.solver;
-    solver.time_limit_s =
-        std::max(1e-3, std::min(solver.time_limit_s, options_.time_limit_s - SecondsSince(start)));
-    const opt::SolveResult solution = opt::Solve(problem, solver);
+    const double time_limit_s = std::max(
+        1e-3, std::min(options_.solver.time_limit_s, options_.time_limit_s - SecondsSince(start)));
+    if (conic.HasStructure(problem)) {
+      conic.UpdateData(problem);
+      conic.set_time_limit_s(time_limit_s);
+    } else {
+      opt::SolverOptions solver = options_.solver;
+      solver.time_limit_s = time_limit_s;
+      conic.Setup(problem, solver);
+    }
+    const opt::SolveResult& solution = conic.Solve();
     iteration.solve_time_s = SecondsSince(phase);
     iteration.solver_status = opt::ToString(solution.status);
     iteration.solver_iterations = solution.iterations;

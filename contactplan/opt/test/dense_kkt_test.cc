@@ -42,6 +42,15 @@ void ScaleAtRandomInteriorPoint(ConeSet* cones, std::mt19937* gen) {
   ASSERT_TRUE(cones->UpdateScaling(s, z));
 }
 
+// Analyze and Factor with the default regularization; false when the factorization fails.
+bool AnalyzeAndFactor(const Eigen::MatrixXd& P, const Eigen::MatrixXd& A, const ConeSet& cones,
+                      DenseKkt* kkt) {
+  const Eigen::SparseMatrix<double> P_upper = testing::SparseUpper(P),
+                                    A_sparse = testing::Sparse(A);
+  kkt->Analyze(P_upper, A_sparse, cones);
+  return kkt->Factor(P_upper, A_sparse, P, A, cones, KktRegularization());
+}
+
 TEST(DenseKkt, PositiveDefiniteReducedMatrixIsSolvedWithoutRefinement) {
   // P ⪰ 0.1 I dominates GᵀG (A small): a static δ = 1e-8 in the factor would leave a relative
   // error of about δ/λ_min(P + GᵀG) ≈ 1e-7 in the solve.
@@ -56,10 +65,7 @@ TEST(DenseKkt, PositiveDefiniteReducedMatrixIsSolvedWithoutRefinement) {
     const Eigen::MatrixXd A = 0.01 * Random(m, n, &gen);
     ScaleAtRandomInteriorPoint(&cones, &gen);
     DenseKkt kkt;
-    const Eigen::SparseMatrix<double> P_upper = testing::SparseUpper(P),
-                                      A_sparse = testing::Sparse(A);
-    kkt.Analyze(P_upper, A_sparse, cones);
-    ASSERT_TRUE(kkt.Factor(P_upper, A_sparse, P, A, cones, KktRegularization()));
+    ASSERT_TRUE(AnalyzeAndFactor(P, A, cones, &kkt));
     const Eigen::VectorXd r_x = Random(n, 1, &gen), r_z = Random(m, 1, &gen);
     Eigen::VectorXd dx(n), dz(m);
     kkt.Solve(cones, r_x, r_z, &dx, &dz);
@@ -87,10 +93,7 @@ TEST(DenseKkt, SingularReducedMatrixFallsBackToStaticRegularization) {
   const Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n), A = Random(m, n, &gen);
   ScaleAtRandomInteriorPoint(&cones, &gen);
   DenseKkt kkt;
-  const Eigen::SparseMatrix<double> P_upper = testing::SparseUpper(P),
-                                    A_sparse = testing::Sparse(A);
-  kkt.Analyze(P_upper, A_sparse, cones);
-  ASSERT_TRUE(kkt.Factor(P_upper, A_sparse, P, A, cones, KktRegularization()));
+  ASSERT_TRUE(AnalyzeAndFactor(P, A, cones, &kkt));
   const Eigen::VectorXd r_x = A.transpose() * Random(m, 1, &gen), r_z = Random(m, 1, &gen);
   Eigen::VectorXd dx(n), dz(m);
   kkt.Solve(cones, r_x, r_z, &dx, &dz);

@@ -42,6 +42,23 @@ double FirstPositiveRoot(double a, double b, double c) {
   return alpha;
 }
 
+// y = W x on one second-order block of the NT scaling, W = η (2 w wᵀ − J), J = diag(1, −I);
+// y may alias x.
+void SocApplyW(const double* w, double eta, int k, const double* x, double* y) {
+  double t = 0.0;
+  for (int i = 0; i < k; ++i) t += w[i] * x[i];
+  y[0] = eta * (2.0 * w[0] * t - x[0]);
+  for (int i = 1; i < k; ++i) y[i] = eta * (2.0 * w[i] * t + x[i]);
+}
+
+// y = W⁻¹ x = η⁻¹ (2 J w wᵀ J − J) x on one second-order block; y may alias x.
+void SocApplyWinv(const double* w, double inv_eta, int k, const double* x, double* y) {
+  double t = w[0] * x[0];
+  for (int i = 1; i < k; ++i) t -= w[i] * x[i];
+  y[0] = inv_eta * (2.0 * w[0] * t - x[0]);
+  for (int i = 1; i < k; ++i) y[i] = inv_eta * (-2.0 * w[i] * t + x[i]);
+}
+
 }  // namespace
 
 void ConeSet::Smat(const double* v, int p, Eigen::MatrixXd* X) {
@@ -262,11 +279,8 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
     const double eta = std::sqrt(s_norm / z_norm);
     eta_[c] = eta;
     inv_eta_[c] = 1.0 / eta;
-    double t = 0.0;
-    for (int i = 0; i < k; ++i) t += w[i] * zp[i];
     double* l = lambda_.data() + o;
-    l[0] = eta * (2.0 * w[0] * t - zp[0]);
-    for (int i = 1; i < k; ++i) l[i] = eta * (2.0 * w[i] * t + zp[i]);
+    SocApplyW(w, eta, k, zp, l);
     lambda_residual_[c] = SocResidual(l, k);
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
@@ -308,19 +322,9 @@ void ConeSet::ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::Ve
     const double* vp = v.data() + o;
     double* op = out->data() + o;
     if (!inverse) {
-      // η (2 v vᵀ − J) x.
-      double t = 0.0;
-      for (int i = 0; i < k; ++i) t += w[i] * vp[i];
-      const double eta = eta_[c];
-      op[0] = eta * (2.0 * w[0] * t - vp[0]);
-      for (int i = 1; i < k; ++i) op[i] = eta * (2.0 * w[i] * t + vp[i]);
+      SocApplyW(w, eta_[c], k, vp, op);
     } else {
-      // η⁻¹ (2 J v vᵀ J − J) x.
-      double t = w[0] * vp[0];
-      for (int i = 1; i < k; ++i) t -= w[i] * vp[i];
-      const double inv_eta = inv_eta_[c];
-      op[0] = inv_eta * (2.0 * w[0] * t - vp[0]);
-      for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + vp[i]);
+      SocApplyWinv(w, inv_eta_[c], k, vp, op);
     }
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
@@ -372,15 +376,8 @@ void ConeSet::ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
     const double* w = w_.data() + o;
     const double* vp = v.data() + o;
     double* op = out->data() + o;
-    const double eta = eta_[c];
-    double t = 0.0;
-    for (int i = 0; i < k; ++i) t += w[i] * vp[i];
-    op[0] = eta * (2.0 * w[0] * t - vp[0]);
-    for (int i = 1; i < k; ++i) op[i] = eta * (2.0 * w[i] * t + vp[i]);
-    t = 0.0;
-    for (int i = 0; i < k; ++i) t += w[i] * op[i];
-    op[0] = eta * (2.0 * w[0] * t - op[0]);
-    for (int i = 1; i < k; ++i) op[i] = eta * (2.0 * w[i] * t + op[i]);
+    SocApplyW(w, eta_[c], k, vp, op);
+    SocApplyW(w, eta_[c], k, op, op);
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
     // H(X) = Q X Q with Q = R Rᵀ.
@@ -402,15 +399,8 @@ void ConeSet::ApplyHinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
     const double* w = w_.data() + o;
     const double* vp = v.data() + o;
     double* op = out->data() + o;
-    const double inv_eta = inv_eta_[c];
-    double t = w[0] * vp[0];
-    for (int i = 1; i < k; ++i) t -= w[i] * vp[i];
-    op[0] = inv_eta * (2.0 * w[0] * t - vp[0]);
-    for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + vp[i]);
-    t = w[0] * op[0];
-    for (int i = 1; i < k; ++i) t -= w[i] * op[i];
-    op[0] = inv_eta * (2.0 * w[0] * t - op[0]);
-    for (int i = 1; i < k; ++i) op[i] = inv_eta * (-2.0 * w[i] * t + op[i]);
+    SocApplyWinv(w, inv_eta_[c], k, vp, op);
+    SocApplyWinv(w, inv_eta_[c], k, op, op);
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
     // H⁻¹(X) = T X T with T = R⁻ᵀ R⁻¹.

@@ -66,6 +66,10 @@
 
 namespace contactplan::opt {
 
+// A pivot d_j at or below kRelativePivot times its diagonal entry marks a numerically dependent
+// column of a positive semidefinite reduced matrix (DenseKkt, NormalKkt).
+constexpr double kRelativePivot = 1e-13;
+
 struct KktRegularization {
   double static_delta = 1e-8;   // δ.
   double dynamic_eps = 1e-13;   // Pivots with |d| < ε (or of the wrong sign) are replaced...
@@ -106,9 +110,6 @@ class DenseKkt final : public KktSolver {
   // d_j ≤ kRelativePivot·diag_j.
   bool Ldlt(const KktRegularization& reg, bool unregularized);
 
-  // A pivot at or below this fraction of its diagonal entry means a numerically dependent column
-  // (as in NormalKkt).
-  static constexpr double kRelativePivot = 1e-13;
   int n_ = 0, m_ = 0, m0_ = 0;
   Eigen::MatrixXd G_;  // W⁻ᵀ A_I, (m − m0) × n.
   Eigen::MatrixXd L_;  // Reduced matrix, overwritten by its unit lower factor (strict part) and D.
@@ -167,7 +168,6 @@ class NormalKkt final : public KktSolver {
   // diagonal of M spans many orders of magnitude near a solution) means that column j of M is
   // numerically dependent on the previous ones; it is replaced by kHugePivot, which sets that
   // component of the solution to 0 (the rest is left to iterative refinement).
-  static constexpr double kRelativePivot = 1e-13;
   static constexpr double kHugePivot = 1e100;
   Eigen::MatrixXd Tj_, Y_, G_, panel_;  // F1 work (T_J, (F_j T)_J, G_j); LDLᵀ panel L₂₁ D₁.
   std::vector<int> pos_;                // Matrix row → its position in J.

@@ -185,13 +185,17 @@ struct ConicSolver::Impl {
   bool derivative_factored = false;
   // Derivative system M = [P, AᵀDΠ; A, DΠ − I] at the solution (equilibrated), factored by LU.
   SpMat Dpi, deriv_M;
+  Eigen::MatrixXd deriv_Md;  // M itself on the dense path.
+  Eigen::MatrixXd deriv_rhs, deriv_sol;
   Eigen::PartialPivLU<Eigen::MatrixXd> deriv_dense;
   Eigen::SparseLU<SpMat> deriv_sparse;
 
   void BuildStructure(const ConicProblem& problem);
   void LoadValues();
   void Equilibrate();
-  void ApplyRotation(Eigen::VectorXd* v) const;
+  // (a, b) ↦ ((a + b)/√2, (a − b)/√2) on the first two rows of every rotated cone, in each column
+  // (its own inverse).
+  void ApplyRotation(Eigen::Ref<Eigen::MatrixXd> v) const;
   void MulP(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void MulA(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
   void MulAt(const Eigen::VectorXd& v, Eigen::VectorXd* out) const;
@@ -227,14 +231,18 @@ struct ConicSolver::Impl {
   void Finalize(SolveStatus status, int iterations, double seconds);
   void EnsureDerivativeFactor();
   Eigen::VectorXd SolveDerivative(const Eigen::VectorXd& rhs, bool transpose);
+  // deriv_sol = M⁻¹ deriv_rhs.
+  void SolveDerivativeColumns();
 };
 
-void ConicSolver::Impl::ApplyRotation(Eigen::VectorXd* v) const {
+void ConicSolver::Impl::ApplyRotation(Eigen::Ref<Eigen::MatrixXd> v) const {
   const double h = 1.0 / std::sqrt(2.0);
   for (int r : rotated_rows) {
-    const double a = (*v)[r], b = (*v)[r + 1];
-    (*v)[r] = h * (a + b);
-    (*v)[r + 1] = h * (a - b);
+    for (Eigen::Index j = 0; j < v.cols(); ++j) {
+      const double a = v(r, j), b = v(r + 1, j);
+      v(r, j) = h * (a + b);
+      v(r + 1, j) = h * (a - b);
+    }
   }
 }
 
@@ -416,7 +424,7 @@ void ConicSolver::Impl::LoadValues() {
   std::fill(av, av + Ahat.nonZeros(), 0.0);
   for (const MapEntry& e : a_map) av[e.dst] += e.coef * orig.A.valuePtr()[e.src];
   b_int = orig.b;
-  ApplyRotation(&b_int);
+  ApplyRotation(b_int);
   norm_b = InfNorm(b_int);
   norm_c = InfNorm(orig.c);
   Equilibrate();
@@ -567,11 +575,11 @@ void ConicSolver::Impl::WarmStart(const Eigen::VectorXd& x0, const Eigen::Vector
                                   const Eigen::VectorXd& y0) {
   x.array() = x0.array() / D.array();
   s = s0;
-  ApplyRotation(&s);
+  ApplyRotation(s);
   s.array() *= E.array();
   s.head(cones.zero_rows()).setZero();
   z = y0;
-  ApplyRotation(&z);
+  ApplyRotation(z);
   z.array() *= cs / E.array();
   const double margin_s = opt.warm_start_margin * std::max(1.0, InfNorm(s));
   const double margin_z = opt.warm_start_margin * std::max(1.0, InfNorm(z));
@@ -971,9 +979,9 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
 void ConicSolver::Impl::UnscaleIterate(SolveResult* r) const {
   r->x.array() = D.array() * x.array() / tau;
   r->s.array() = s.array() / (E.array() * tau);
-  ApplyRotation(&r->s);
+  ApplyRotation(r->s);
   r->y.array() = E.array() * z.array() / (cs * tau);
-  ApplyRotation(&r->y);
+  ApplyRotation(r->y);
 }
 
 bool ConicSolver::Impl::UserResidualsWithin(double pres_scale, double dres_scale) {
@@ -996,7 +1004,7 @@ void ConicSolver::Impl::Finalize(SolveStatus status, int iterations, double seco
   if (status == SolveStatus::kPrimalInfeasible) {
     const double beta = -bhat.dot(z);
     r.y.array() = E.array() * z.array() / beta;
-    ApplyRotation(&r.y);
+    ApplyRotation(r.y);
     r.x.setConstant(kNaN);
     r.s.setConstant(kNaN);
     orig_n.noalias() = orig.A.transpose() * r.y;
@@ -1010,7 +1018,7 @@ void ConicSolver::Impl::Finalize(SolveStatus status, int iterations, double seco
     const double gamma = -chat.dot(x) / cs;
     r.x.array() = D.array() * x.array() / gamma;
     r.s.array() = s.array() / (E.array() * gamma);
-    ApplyRotation(&r.s);
+    ApplyRotation(r.s);
     r.y.setConstant(kNaN);
     orig_n.noalias() = orig.P.selfadjointView<Eigen::Upper>() * r.x;
     orig_m.noalias() = orig.A * r.x;
@@ -1044,6 +1052,17 @@ void ConicSolver::Impl::EnsureDerivativeFactor() {
   // v = ŷ − ŝ at the normalized solution; ŷ = Π_K*(v), ŝ = Π_K*(v) − v.
   t_m = (z - s) / tau;
   cones.ProjectionJacobian(t_m, &Dpi);
+  if (dense) {
+    deriv_Md.resize(n + m, n + m);
+    deriv_Md.topLeftCorner(n, n) = Pd;
+    deriv_Md.topRightCorner(n, m).noalias() = Ad.transpose() * Dpi;
+    deriv_Md.bottomLeftCorner(m, n) = Ad;
+    deriv_Md.bottomRightCorner(m, m) = Dpi;
+    deriv_Md.bottomRightCorner(m, m).diagonal().array() -= 1.0;
+    deriv_dense.compute(deriv_Md);
+    derivative_factored = true;
+    return;
+  }
   const SpMat P_full = Phat.selfadjointView<Eigen::Upper>();
   const SpMat AtD = Ahat.transpose() * Dpi;
   std::vector<Eigen::Triplet<double>> trips;
@@ -1062,16 +1081,20 @@ void ConicSolver::Impl::EnsureDerivativeFactor() {
   deriv_M.resize(n + m, n + m);
   deriv_M.setFromTriplets(trips.begin(), trips.end());
   deriv_M.makeCompressed();
-  if (dense) {
-    deriv_dense.compute(Eigen::MatrixXd(deriv_M));
-  } else {
-    deriv_sparse.analyzePattern(deriv_M);
-    deriv_sparse.factorize(deriv_M);
-    if (deriv_sparse.info() != Eigen::Success) {
-      throw std::runtime_error("ConicSolver: the derivative system at the solution is singular");
-    }
+  deriv_sparse.analyzePattern(deriv_M);
+  deriv_sparse.factorize(deriv_M);
+  if (deriv_sparse.info() != Eigen::Success) {
+    throw std::runtime_error("ConicSolver: the derivative system at the solution is singular");
   }
   derivative_factored = true;
+}
+
+void ConicSolver::Impl::SolveDerivativeColumns() {
+  if (dense) {
+    deriv_sol.noalias() = deriv_dense.solve(deriv_rhs);
+  } else {
+    deriv_sol = deriv_sparse.solve(deriv_rhs);
+  }
 }
 
 Eigen::VectorXd ConicSolver::Impl::SolveDerivative(const Eigen::VectorXd& rhs, bool transpose) {
@@ -1178,29 +1201,63 @@ ConicSolutionDerivative ConicSolver::Derivative(const ConicDerivative& d) {
   Require(d.dA.size() == 0 || (d.dA.rows() == im.m && d.dA.cols() == im.n), "dA", "empty or m×n");
   Require(d.dP.size() == 0 || (d.dP.rows() == im.n && d.dP.cols() == im.n), "dP",
           "empty or n×n (upper triangle)");
-  // r1 = −dc − dP x − dAᵀ y,  r2 = db − dA x.
-  Eigen::VectorXd r1 = Eigen::VectorXd::Zero(im.n), r2 = Eigen::VectorXd::Zero(im.m);
-  if (d.dc.size()) r1 -= d.dc;
-  if (d.dP.size()) r1 -= d.dP.selfadjointView<Eigen::Upper>() * x;
+  // The right-hand side's data: dc + dP x + dAᵀ y and db − dA x.
+  Eigen::MatrixXd dc = Eigen::MatrixXd::Zero(im.n, 1), db = Eigen::MatrixXd::Zero(im.m, 1);
+  if (d.dc.size()) dc.col(0) += d.dc;
+  if (d.dP.size()) dc.col(0) += d.dP.selfadjointView<Eigen::Upper>() * x;
   if (d.dA.size()) {
-    r1 -= d.dA.transpose() * y;
-    r2 -= d.dA * x;
+    dc.col(0) += d.dA.transpose() * y;
+    db.col(0) -= d.dA * x;
   }
-  if (d.db.size()) r2 += d.db;
-  // Equilibrated right-hand side (cs D r1, E R r2); M [dx̂; dv̂] = rhs; dŷ = DΠ dv̂, dŝ = dŷ − dv̂.
-  Eigen::VectorXd rhs(im.n + im.m);
-  rhs.head(im.n).array() = im.cs * im.D.array() * r1.array();
-  im.ApplyRotation(&r2);
-  rhs.tail(im.m).array() = im.E.array() * r2.array();
-  const Eigen::VectorXd sol = im.SolveDerivative(rhs, false);
-  const Eigen::VectorXd dy_hat = im.Dpi * sol.tail(im.m);
+  if (d.db.size()) db.col(0) += d.db;
+  ConicSolutionDerivatives columns;
+  Derivatives(dc, db, &columns);
   ConicSolutionDerivative out;
-  out.dx.array() = im.D.array() * sol.head(im.n).array();
-  out.dy.array() = im.E.array() * dy_hat.array() / im.cs;
-  im.ApplyRotation(&out.dy);
-  out.ds.array() = (dy_hat - sol.tail(im.m)).array() / im.E.array();
-  im.ApplyRotation(&out.ds);
+  out.dx = columns.dx.col(0);
+  out.dy = columns.dy.col(0);
+  out.ds = columns.ds.col(0);
   return out;
+}
+
+void ConicSolver::Derivatives(const Eigen::MatrixXd& dc, const Eigen::MatrixXd& db,
+                              ConicSolutionDerivatives* out) {
+  Impl& im = *impl_;
+  im.EnsureDerivativeFactor();
+  const Eigen::Index k = std::max(dc.cols(), db.cols());
+  Require(dc.cols() == 0 || (dc.rows() == im.n && dc.cols() == k), "dc",
+          "a matrix with n rows and as many columns as db, or no columns");
+  Require(db.cols() == 0 || (db.rows() == im.m && db.cols() == k), "db",
+          "a matrix with m rows and as many columns as dc, or no columns");
+  Require(AllFinite(dc.data(), dc.size()), "dc", "finite values");
+  Require(AllFinite(db.data(), db.size()), "db", "finite values");
+  // Equilibrated right-hand side (−cs D dc, E R db); M [dx̂; dv̂] = rhs; dŷ = DΠ dv̂, dŝ = dŷ − dv̂.
+  // Column by column, so that no scaling vector is evaluated into a temporary.
+  im.deriv_rhs.resize(im.n + im.m, k);
+  if (dc.cols() == 0) im.deriv_rhs.topRows(im.n).setZero();
+  if (db.cols() == 0) im.deriv_rhs.bottomRows(im.m).setZero();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    if (dc.cols()) {
+      im.deriv_rhs.col(j).head(im.n).array() = -im.cs * im.D.array() * dc.col(j).array();
+    }
+    if (db.cols()) im.deriv_rhs.col(j).tail(im.m) = db.col(j);
+  }
+  im.ApplyRotation(im.deriv_rhs.bottomRows(im.m));
+  for (Eigen::Index j = 0; j < k && db.cols(); ++j) {
+    im.deriv_rhs.col(j).tail(im.m).array() *= im.E.array();
+  }
+  im.SolveDerivativeColumns();
+  const auto dv_hat = im.deriv_sol.bottomRows(im.m);
+  out->dx.resize(im.n, k);
+  out->dy.resize(im.m, k);
+  out->dy.noalias() = im.Dpi * dv_hat;
+  out->ds = out->dy - dv_hat;
+  for (Eigen::Index j = 0; j < k; ++j) {
+    out->dx.col(j).array() = im.D.array() * im.deriv_sol.col(j).head(im.n).array();
+    out->dy.col(j).array() *= im.E.array() / im.cs;
+    out->ds.col(j).array() /= im.E.array();
+  }
+  im.ApplyRotation(out->dy);
+  im.ApplyRotation(out->ds);
 }
 
 ConicDerivative ConicSolver::AdjointDerivative(const ConicSolutionDerivative& g) {
@@ -1214,9 +1271,9 @@ ConicDerivative ConicSolver::AdjointDerivative(const ConicSolutionDerivative& g)
   // ĝ = (D g_x, E R g_y / cs, E⁻¹ R g_s); w = M⁻ᵀ (ĝ_x, DΠ (ĝ_y + ĝ_s) − ĝ_s).
   Eigen::VectorXd gy_hat = g.dy.size() ? g.dy : Eigen::VectorXd::Zero(im.m);
   Eigen::VectorXd gs_hat = g.ds.size() ? g.ds : Eigen::VectorXd::Zero(im.m);
-  im.ApplyRotation(&gy_hat);
+  im.ApplyRotation(gy_hat);
   gy_hat.array() *= im.E.array() / im.cs;
-  im.ApplyRotation(&gs_hat);
+  im.ApplyRotation(gs_hat);
   gs_hat.array() /= im.E.array();
   Eigen::VectorXd rhs(im.n + im.m);
   if (g.dx.size()) {
@@ -1228,7 +1285,7 @@ ConicDerivative ConicSolver::AdjointDerivative(const ConicSolutionDerivative& g)
   const Eigen::VectorXd w = im.SolveDerivative(rhs, true);
   const Eigen::VectorXd wx = im.cs * im.D.array() * w.head(im.n).array();
   Eigen::VectorXd wy = im.E.array() * w.tail(im.m).array();
-  im.ApplyRotation(&wy);
+  im.ApplyRotation(wy);
   ConicDerivative out;
   out.dc = -wx;
   out.db = wy;

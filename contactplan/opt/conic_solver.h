@@ -195,6 +195,11 @@ struct ConicSolutionDerivative {
   Eigen::VectorXd dx, dy, ds;
 };
 
+// k forward derivatives side by side: column j of dx (n×k), dy and ds (m×k) for perturbation j.
+struct ConicSolutionDerivatives {
+  Eigen::MatrixXd dx, dy, ds;
+};
+
 class ConicSolver {
  public:
   ConicSolver();
@@ -226,6 +231,14 @@ class ConicSolver {
   // Forward derivative (JVP) at the last kSolved solution: (dx, dy, ds) for a data perturbation.
   // Throws std::logic_error when the last solve did not end kSolved.
   ConicSolutionDerivative Derivative(const ConicDerivative& perturbation);
+  // k forward derivatives at once for perturbations of b and c (columns of db, m×k, and dc, n×k;
+  // a matrix with no columns means zero): one multi-column solve with the factor of M. A
+  // perturbation of A or P enters as dc + dAᵀy + dP x and db − dA x (M's right-hand side above).
+  // On the dense path, later calls with the same k at the same solution reuse every buffer (of
+  // `out` too) and allocate nothing. Throws as Derivative; io::InputError (field "dc" or "db") for
+  // wrong sizes or non-finite values.
+  void Derivatives(const Eigen::MatrixXd& dc, const Eigen::MatrixXd& db,
+                   ConicSolutionDerivatives* out);
   // Adjoint derivative (VJP): the gradient of ℓ with respect to (P, A, b, c) given
   // (∂ℓ/∂x, ∂ℓ/∂y, ∂ℓ/∂s); an empty vector means zero.
   ConicDerivative AdjointDerivative(const ConicSolutionDerivative& gradient);

@@ -6,8 +6,20 @@
 namespace contactplan::sim {
 namespace {
 
-// Dense matrix → sparse with every entry stored (a fixed pattern, so perturbations keep it).
+// Dense matrix (its upper triangle when `upper`) → sparse with every entry stored: a fixed pattern,
+// so perturbations keep it, and a matrix already holding that pattern only gets new values.
 void DenseToSparse(const Eigen::MatrixXd& dense, Eigen::SparseMatrix<double>* sparse, bool upper) {
+  const Eigen::Index rows = dense.rows(), cols = dense.cols();
+  const Eigen::Index stored = upper ? cols * (cols + 1) / 2 : rows * cols;
+  if (sparse->rows() == rows && sparse->cols() == cols && sparse->isCompressed() &&
+      sparse->nonZeros() == stored) {
+    double* value = sparse->valuePtr();
+    for (Eigen::Index j = 0; j < cols; ++j) {
+      const Eigen::Index end = upper ? j + 1 : rows;
+      for (Eigen::Index i = 0; i < end; ++i) *value++ = dense(i, j);
+    }
+    return;
+  }
   std::vector<Eigen::Triplet<double>> triplets;
   triplets.reserve(static_cast<size_t>(dense.size()));
   for (int j = 0; j < dense.cols(); ++j) {
@@ -19,8 +31,8 @@ void DenseToSparse(const Eigen::MatrixXd& dense, Eigen::SparseMatrix<double>* sp
 }
 
 // λ from the conic dual y (see header).
-void DualToLambda(const StepProblem& problem, ConeModel cone, const Eigen::VectorXd& y,
-                  Eigen::Ref<Eigen::VectorXd> lambda) {
+void DualToLambda(const StepProblem& problem, ConeModel cone,
+                  const Eigen::Ref<const Eigen::VectorXd>& y, Eigen::Ref<Eigen::VectorXd> lambda) {
   if (cone == ConeModel::kIcecream) {
     lambda = y;
     return;
@@ -97,45 +109,44 @@ bool ExactStepSolver::Differentiate(const StepProblem& problem, const StepProble
                                     StepDerivatives* derivatives) {
   if (!setup_ || result_.status != opt::SolveStatus::kSolved) return false;
   const int k = static_cast<int>(tangent.dtau.cols());
-  const int n = problem.num_velocities();
   const int rows = problem.rows_per_contact();
   const int nd = problem.num_pyramid_edges();
-  derivatives->dv.resize(n, k);
-  derivatives->dlambda.resize(problem.num_contacts() * rows, k);
-  opt::ConicDerivative perturbation;
-  perturbation.dP.resize(n, n);
-  perturbation.dP.setZero();
-  perturbation.db.resize(conic_.b.size());
-  Eigen::MatrixXd dconstraint;
+  // dc = −∂τ, db = ∂e, and dA = −∂J (icecream) or ∂G (pyramid) folded in as dc += dAᵀy,
+  // db −= dA x (ConicSolver::Derivatives).
+  dc_ = -tangent.dtau;
+  db_.setZero(conic_.b.size(), k);
   for (int c = 0; c < k; ++c) {
-    perturbation.dc = -tangent.dtau.col(c);
     for (int i = 0; i < problem.num_contacts(); ++i) {
       const double dphi = tangent.dphi(i, c);
       if (cone_ == ConeModel::kIcecream) {
-        perturbation.db.segment(rows * i, rows).setZero();
-        perturbation.db[rows * i] = dphi / (problem.mu[i] * problem.h);
+        db_(rows * i, c) = dphi / (problem.mu[i] * problem.h);
       } else {
-        perturbation.db.segment(nd * i, nd).setConstant(dphi / problem.h);
+        db_.block(nd * i, c, nd, 1).setConstant(dphi / problem.h);
       }
     }
-    if (tangent.dJc.empty()) {
-      perturbation.dA = conic_.A * 0.0;
-    } else {
-      StepProblem moved = problem;
+  }
+  if (!tangent.dJc.empty()) {
+    const opt::SolveResult& solved = solver_.result();
+    StepProblem moved = problem;
+    moved.phi.setZero();
+    Eigen::VectorXd unused;
+    for (int c = 0; c < k; ++c) {
       moved.Jc = tangent.dJc[static_cast<size_t>(c)];
-      moved.phi.setZero();
-      Eigen::VectorXd unused;
       if (cone_ == ConeModel::kIcecream) {
-        BuildIcecreamCones(moved, &dconstraint, &unused);
-        dconstraint = -dconstraint;
+        BuildIcecreamCones(moved, &dconstraint_, &unused);
+        dconstraint_ = -dconstraint_;
       } else {
-        BuildPyramidRows(moved, &dconstraint, &unused);
+        BuildPyramidRows(moved, &dconstraint_, &unused);
       }
-      DenseToSparse(dconstraint, &perturbation.dA, false);
+      dc_.col(c).noalias() += dconstraint_.transpose() * solved.y;
+      db_.col(c).noalias() -= dconstraint_ * solved.x;
     }
-    const opt::ConicSolutionDerivative d = solver_.Derivative(perturbation);
-    derivatives->dv.col(c) = d.dx;
-    DualToLambda(problem, cone_, d.dy, derivatives->dlambda.col(c));
+  }
+  solver_.Derivatives(dc_, db_, &solution_);
+  derivatives->dv = solution_.dx;
+  derivatives->dlambda.resize(problem.num_contacts() * rows, k);
+  for (int c = 0; c < k; ++c) {
+    DualToLambda(problem, cone_, solution_.dy.col(c), derivatives->dlambda.col(c));
   }
   return true;
 }

@@ -55,6 +55,8 @@ class ExactStepSolver {
   Eigen::MatrixXd constraint_;  // J (icecream) or G (pyramid).
   Eigen::VectorXd rhs_;         // e.
   ExactStepResult result_;
+  Eigen::MatrixXd dc_, db_, dconstraint_;  // Differentiate: the data's tangent columns.
+  opt::ConicSolutionDerivatives solution_;
 };
 
 }  // namespace contactplan::sim

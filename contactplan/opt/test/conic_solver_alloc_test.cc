@@ -30,5 +30,23 @@ TEST(ConicSolverAllocation, DensePathSolvesWithoutHeapAllocation) {
   EXPECT_EQ(allocations, 0);
 }
 
+TEST(ConicSolverAllocation, DensePathBatchedDerivativesWithoutHeapAllocation) {
+  const ConicProblem pr = testing::RandomCqdcProblem(22, 20, 4);
+  SolverOptions o;
+  o.kkt_method = KktMethod::kDense;
+  ConicSolver solver;
+  solver.Setup(pr, o);
+  ASSERT_EQ(solver.Solve().status, SolveStatus::kSolved);
+  const Eigen::MatrixXd dc = Eigen::MatrixXd::Random(pr.c.size(), 38);
+  const Eigen::MatrixXd db = Eigen::MatrixXd::Random(pr.b.size(), 38);
+  ConicSolutionDerivatives out;
+  solver.Derivatives(dc, db, &out);
+  const Eigen::MatrixXd dx_first = out.dx;
+  const long allocations =
+      contactplan::testing::CountAllocations([&] { solver.Derivatives(dc, db, &out); });
+  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(out.dx, dx_first);
+}
+
 }  // namespace
 }  // namespace contactplan::opt

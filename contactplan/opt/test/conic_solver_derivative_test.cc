@@ -2,8 +2,11 @@
 // re-solved problems, adjoint (VJP) consistency ⟨VJP(g), d⟩ = ⟨g, JVP(d)⟩, and an analytic LP case.
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
+#include <vector>
 
+#include "contactplan/io/error.h"
 #include "contactplan/opt/conic_solver.h"
 #include "contactplan/opt/test/conic_solver_test_util.h"
 
@@ -128,6 +131,61 @@ TEST_P(ConicDerivativeBothPaths, AdjointIsTheTransposeOfForward) {
     ASSERT_EQ(vjp.dA.nonZeros(), pr.A.nonZeros());
     ASSERT_EQ(vjp.dP.nonZeros(), pr.P.nonZeros());
   }
+}
+
+// Derivatives (k perturbations of b and c side by side) column by column against central finite
+// differences of the re-solved problems, with a perturbation of A folded in as dc + dAᵀy, db − dA
+// x.
+TEST_P(ConicDerivativeBothPaths, BatchedForwardMatchesCentralFiniteDifferences) {
+  const ConicProblem pr = MixedProblem(7);
+  const SolverOptions o = TightOptions(GetParam());
+  ConicSolver solver;
+  solver.Setup(pr, o);
+  ASSERT_EQ(solver.Solve().status, SolveStatus::kSolved) << solver.result().summary();
+  const int k = 3;
+  std::vector<ConicDerivative> directions;
+  Eigen::MatrixXd dc(pr.c.size(), k), db(pr.b.size(), k);
+  for (int j = 0; j < k; ++j) {
+    ConicDerivative d = RandomDirection(pr, 400 + j);
+    d.dP *= 0.0;
+    if (j < 2) d.dA *= 0.0;
+    dc.col(j) = d.dc + d.dA.transpose() * solver.result().y;
+    db.col(j) = d.db - d.dA * solver.result().x;
+    directions.push_back(d);
+  }
+  ConicSolutionDerivatives batch;
+  solver.Derivatives(dc, db, &batch);
+  ASSERT_EQ(batch.dx.cols(), k);
+  const double h = 2e-5, tol = 3e-3;
+  for (int j = 0; j < k; ++j) {
+    const SolveResult plus = Solve(Perturbed(pr, directions[j], h), o);
+    const SolveResult minus = Solve(Perturbed(pr, directions[j], -h), o);
+    ASSERT_EQ(plus.status, SolveStatus::kSolved);
+    ASSERT_EQ(minus.status, SolveStatus::kSolved);
+    const Eigen::VectorXd fd_x = (plus.x - minus.x) / (2 * h);
+    const Eigen::VectorXd fd_y = (plus.y - minus.y) / (2 * h);
+    const Eigen::VectorXd fd_s = (plus.s - minus.s) / (2 * h);
+    EXPECT_LE((batch.dx.col(j) - fd_x).lpNorm<Eigen::Infinity>(),
+              tol * (1 + fd_x.lpNorm<Eigen::Infinity>()))
+        << "column " << j;
+    EXPECT_LE((batch.dy.col(j) - fd_y).lpNorm<Eigen::Infinity>(),
+              tol * (1 + fd_y.lpNorm<Eigen::Infinity>()))
+        << "column " << j;
+    EXPECT_LE((batch.ds.col(j) - fd_s).lpNorm<Eigen::Infinity>(),
+              tol * (1 + fd_s.lpNorm<Eigen::Infinity>()))
+        << "column " << j;
+  }
+  // Only b perturbed (dc with no columns): the same columns as with dc = 0.
+  ConicSolutionDerivatives b_only;
+  solver.Derivatives(Eigen::MatrixXd(), db, &b_only);
+  solver.Derivatives(Eigen::MatrixXd::Zero(pr.c.size(), k), db, &batch);
+  EXPECT_TRUE(b_only.dx.isApprox(batch.dx));
+  // Wrong sizes and NaN are input errors.
+  EXPECT_THROW(solver.Derivatives(dc.topRows(2), db, &batch), io::InputError);
+  EXPECT_THROW(solver.Derivatives(dc, db.leftCols(2), &batch), io::InputError);
+  Eigen::MatrixXd nan_db = db;
+  nan_db(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(solver.Derivatives(dc, nan_db, &batch), io::InputError);
 }
 
 // At the LP vertex x* = A_act⁻¹ b_act: ∂x*/∂b_0 = A_act⁻¹ e_0 = (−1/5, 3/5), and y, s of the

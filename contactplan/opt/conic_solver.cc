@@ -537,6 +537,9 @@ void ConicSolver::Impl::SolveKkt(const Eigen::VectorXd& bx, const Eigen::VectorX
       return;
     }
     if (norm <= target || k == opt.refinement_max_iterations) return;
+    // The dense and sparse paths stop at a pass that gained too little; on the normal-equations
+    // path (ill-conditioned H) every further decrease counts.
+    if (!scaled && k > 0 && norm * opt.refinement_stop_ratio > previous) return;
     previous = norm;
     if (scaled) {
       cones.ApplyWt(ref_sz, &ref_ez);

@@ -149,7 +149,8 @@ struct SolverOptions {
   double dynamic_regularization_delta = 2e-7;  // ...are replaced by ±this (dense path).
   int refinement_max_iterations = 10;          // Iterative refinement passes per KKT solve.
   double refinement_reltol = 1e-13;            // Stop refining when ‖residual‖∞ ≤ abstol +
-  double refinement_abstol = 1e-12;            // reltol·‖rhs‖∞.
+  double refinement_abstol = 1e-12;            // reltol·‖rhs‖∞, or (dense and sparse paths)
+  double refinement_stop_ratio = 5.0;          // when a pass shrinks it by less than this factor.
 
   double step_fraction = 0.99;  // Fraction of the step to the cone boundary.
   double min_step = 1e-10;      // A step shorter than this ends the solve (kNumericalError).

@@ -266,37 +266,46 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
   cones.Init(k.zero, k.nonnegative, soc, k.psd);
 
   // Internal A = T A (T mixes the first two rows of each rotated cone): pattern = row union.
-  std::vector<int> pair_of(m, -1);  // Row → first row of its rotated pair.
-  for (int r : rotated_rows) pair_of[r] = pair_of[r + 1] = r;
-  std::vector<Eigen::Triplet<double>> trips;
-  struct Source {
-    int row, col, src;
-    double coef;
-  };
-  std::vector<Source> sources;
-  const double h = 1.0 / std::sqrt(2.0);
-  for (int j = 0; j < n; ++j) {
-    for (int kk = orig.A.outerIndexPtr()[j]; kk < orig.A.outerIndexPtr()[j + 1]; ++kk) {
-      const int i = orig.A.innerIndexPtr()[kk];
-      if (pair_of[i] < 0) {
-        sources.push_back({i, j, kk, 1.0});
-      } else {
-        const int r = pair_of[i];
-        sources.push_back({r, j, kk, h});
-        sources.push_back({r + 1, j, kk, i == r ? h : -h});
+  a_map.clear();
+  a_map.reserve(static_cast<size_t>(orig.A.nonZeros()) * (rotated_rows.empty() ? 1 : 2));
+  if (rotated_rows.empty()) {
+    Ahat = orig.A;
+    for (int kk = 0; kk < static_cast<int>(orig.A.nonZeros()); ++kk) a_map.push_back({kk, kk, 1.0});
+  } else {
+    std::vector<int> pair_of(m, -1);  // Row → first row of its rotated pair.
+    for (int r : rotated_rows) pair_of[r] = pair_of[r + 1] = r;
+    struct Source {
+      int row, col, src;
+      double coef;
+    };
+    std::vector<Source> sources;
+    sources.reserve(a_map.capacity());
+    const double h = 1.0 / std::sqrt(2.0);
+    for (int j = 0; j < n; ++j) {
+      for (int kk = orig.A.outerIndexPtr()[j]; kk < orig.A.outerIndexPtr()[j + 1]; ++kk) {
+        const int i = orig.A.innerIndexPtr()[kk];
+        if (pair_of[i] < 0) {
+          sources.push_back({i, j, kk, 1.0});
+        } else {
+          const int r = pair_of[i];
+          sources.push_back({r, j, kk, h});
+          sources.push_back({r + 1, j, kk, i == r ? h : -h});
+        }
       }
     }
-  }
-  for (const Source& src : sources) trips.emplace_back(src.row, src.col, 1.0);
-  Ahat.resize(m, n);
-  Ahat.setFromTriplets(trips.begin(), trips.end());
-  Ahat.makeCompressed();
-  a_map.clear();
-  for (const Source& src : sources) {
-    const int* begin = Ahat.innerIndexPtr() + Ahat.outerIndexPtr()[src.col];
-    const int* end = Ahat.innerIndexPtr() + Ahat.outerIndexPtr()[src.col + 1];
-    const int dst = static_cast<int>(std::lower_bound(begin, end, src.row) - Ahat.innerIndexPtr());
-    a_map.push_back({dst, src.src, src.coef});
+    std::vector<Eigen::Triplet<double>> trips;
+    trips.reserve(sources.size());
+    for (const Source& src : sources) trips.emplace_back(src.row, src.col, 1.0);
+    Ahat.resize(m, n);
+    Ahat.setFromTriplets(trips.begin(), trips.end());
+    Ahat.makeCompressed();
+    for (const Source& src : sources) {
+      const int* begin = Ahat.innerIndexPtr() + Ahat.outerIndexPtr()[src.col];
+      const int* end = Ahat.innerIndexPtr() + Ahat.outerIndexPtr()[src.col + 1];
+      const int dst =
+          static_cast<int>(std::lower_bound(begin, end, src.row) - Ahat.innerIndexPtr());
+      a_map.push_back({dst, src.src, src.coef});
+    }
   }
   Phat = orig.P;
 

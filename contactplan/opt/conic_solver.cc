@@ -58,6 +58,33 @@ bool SamePattern(const SpMat& a, const SpMat& b) {
          std::equal(a.innerIndexPtr(), a.innerIndexPtr() + a.nonZeros(), b.innerIndexPtr());
 }
 
+// Validates the options (field names as in SolverOptions): tolerances, limits and factors in their
+// meaningful ranges (NaN fails every comparison).
+void Validate(const SolverOptions& o) {
+  Require(o.tol_gap_abs > 0.0 && o.tol_gap_rel > 0.0 && o.tol_feas > 0.0 && o.tol_infeas > 0.0,
+          "tolerances", "positive tol_gap_abs, tol_gap_rel, tol_feas and tol_infeas");
+  Require(o.max_iterations >= 1, "max_iterations", "at least 1");
+  Require(o.time_limit_s >= 0.0, "time_limit_s", "a wall time ≥ 0 (0: stop at the first check)");
+  Require(o.equilibrate_iterations >= 0, "equilibrate_iterations", "at least 0");
+  Require(o.equilibrate_min_scaling > 0.0 && o.equilibrate_min_scaling <= 1.0 &&
+              o.equilibrate_max_scaling >= 1.0 && std::isfinite(o.equilibrate_max_scaling),
+          "equilibrate_min_scaling", "0 < equilibrate_min_scaling ≤ 1 ≤ equilibrate_max_scaling");
+  Require(o.static_regularization >= 0.0 && std::isfinite(o.static_regularization),
+          "static_regularization", "a finite value ≥ 0");
+  Require(o.dynamic_regularization_eps >= 0.0 && o.dynamic_regularization_delta > 0.0 &&
+              std::isfinite(o.dynamic_regularization_delta),
+          "dynamic_regularization_delta", "eps ≥ 0 and a finite delta > 0");
+  Require(o.refinement_max_iterations >= 0, "refinement_max_iterations", "at least 0");
+  Require(o.refinement_reltol >= 0.0 && o.refinement_abstol >= 0.0, "refinement_reltol",
+          "refinement tolerances ≥ 0");
+  Require(o.refinement_stop_ratio >= 1.0, "refinement_stop_ratio", "a factor ≥ 1");
+  Require(o.step_fraction > 0.0 && o.step_fraction < 1.0, "step_fraction", "a value in (0, 1)");
+  Require(o.min_step > 0.0 && o.min_step < 1.0, "min_step", "a value in (0, 1)");
+  Require(o.dense_max_dimension >= 0, "dense_max_dimension", "at least 0");
+  Require(o.warm_start_margin > 0.0 && std::isfinite(o.warm_start_margin), "warm_start_margin",
+          "a finite positive margin");
+}
+
 // Validates dimensions, finiteness and cones (field names as in ConicProblem). Messages are built
 // only on failure, so a valid problem is checked without heap allocation.
 void Validate(const ConicProblem& pr) {
@@ -1124,6 +1151,7 @@ ConicSolver::ConicSolver(ConicSolver&&) noexcept = default;
 ConicSolver& ConicSolver::operator=(ConicSolver&&) noexcept = default;
 
 void ConicSolver::Setup(const ConicProblem& problem, const SolverOptions& options) {
+  Validate(options);
   Validate(problem);
   impl_->opt = options;
   impl_->BuildStructure(problem);
@@ -1157,7 +1185,10 @@ bool ConicSolver::HasStructure(const ConicProblem& problem) const {
   return impl_->setup_done && StructureMismatch(problem, impl_->orig) == nullptr;
 }
 
-void ConicSolver::set_time_limit_s(double seconds) { impl_->opt.time_limit_s = seconds; }
+void ConicSolver::set_time_limit_s(double seconds) {
+  Require(seconds >= 0.0, "time_limit_s", "a wall time ≥ 0");
+  impl_->opt.time_limit_s = seconds;
+}
 
 void ConicSolver::UpdateData(const ConicProblem& problem) {
   Impl& im = *impl_;

@@ -208,9 +208,10 @@ class ConicSolver {
   ConicSolver(ConicSolver&&) noexcept;
   ConicSolver& operator=(ConicSolver&&) noexcept;
 
-  // Validates the problem and analyses its sparsity and cone structure; throws io::InputError
-  // (field "P", "A", "b", "c" or "cones") on inconsistent dimensions, NaN/inf data, a P with
-  // entries below the diagonal, or malformed cones.
+  // Validates the options and the problem and analyses its sparsity and cone structure; throws
+  // io::InputError naming the field: an option out of its range (SolverOptions' field, e.g.
+  // "step_fraction"), or "P", "A", "b", "c", "cones" on inconsistent dimensions, NaN/inf data, a P
+  // with entries below the diagonal, or malformed cones.
   void Setup(const ConicProblem& problem, const SolverOptions& options);
   // New numerical values with the sparsity patterns and cones given to Setup (no symbolic work, no
   // heap allocation in the dense path); throws io::InputError when the structure differs
@@ -219,7 +220,8 @@ class ConicSolver {
   // True when `problem` has the cones and the (compressed) sparsity patterns of P and A given to
   // Setup, i.e. when UpdateData accepts its structure; false before Setup. Costs O(nnz) compares.
   bool HasStructure(const ConicProblem& problem) const;
-  // SolverOptions::time_limit_s for the later solves (e.g. what remains of an outer budget).
+  // SolverOptions::time_limit_s for the later solves (e.g. what remains of an outer budget);
+  // throws io::InputError for a negative or NaN time.
   void set_time_limit_s(double seconds);
 
   const SolveResult& Solve();  // Cold start.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <utility>
 
@@ -220,10 +221,10 @@ TEST(ConicSolver, StatusNamesMatchTheCliVocabulary) {
   EXPECT_STREQ(ToString(SolveStatus::kNumericalError), "numerical_error");
 }
 
-std::string FieldOfError(const ConicProblem& pr) {
+std::string FieldOfError(const ConicProblem& pr, const SolverOptions& options = {}) {
   try {
     ConicSolver solver;
-    solver.Setup(pr, {});
+    solver.Setup(pr, options);
   } catch (const io::InputError& e) {
     return e.field();
   }
@@ -252,6 +253,29 @@ TEST(ConicSolver, SetupRejectsMalformedInput) {
   EXPECT_EQ(FieldOfError(pr), "cones");
   pr = SmallLp();
   EXPECT_EQ(FieldOfError(pr), "");
+}
+
+TEST(ConicSolver, SetupRejectsOptionsOutOfRange) {
+  const ConicProblem pr = SmallLp();
+  const auto field = [&pr](const std::function<void(SolverOptions*)>& change) {
+    SolverOptions o;
+    change(&o);
+    return FieldOfError(pr, o);
+  };
+  EXPECT_EQ(field([](SolverOptions* o) { o->tol_feas = 0.0; }), "tolerances");
+  EXPECT_EQ(field([](SolverOptions* o) { o->tol_gap_rel = std::nan(""); }), "tolerances");
+  EXPECT_EQ(field([](SolverOptions* o) { o->max_iterations = 0; }), "max_iterations");
+  EXPECT_EQ(field([](SolverOptions* o) { o->time_limit_s = -1.0; }), "time_limit_s");
+  EXPECT_EQ(field([](SolverOptions* o) { o->step_fraction = 1.0; }), "step_fraction");
+  EXPECT_EQ(field([](SolverOptions* o) { o->refinement_stop_ratio = 0.5; }),
+            "refinement_stop_ratio");
+  EXPECT_EQ(field([](SolverOptions* o) { o->equilibrate_max_scaling = 0.5; }),
+            "equilibrate_min_scaling");
+  EXPECT_EQ(field([](SolverOptions* o) { o->warm_start_margin = 0.0; }), "warm_start_margin");
+  EXPECT_EQ(field([](SolverOptions*) {}), "");
+  ConicSolver solver;
+  solver.Setup(pr, {});
+  EXPECT_THROW(solver.set_time_limit_s(-1.0), io::InputError);
 }
 
 }  // namespace

@@ -176,29 +176,55 @@ void ConeSet::ShiftToInterior(Eigen::VectorXd* u, double threshold, double targe
 }
 
 void ConeSet::ProjectionJacobian(const Eigen::VectorXd& v, Eigen::SparseMatrix<double>* D) const {
-  std::vector<Eigen::Triplet<double>> trips;
-  for (int i = 0; i < zero_; ++i) trips.emplace_back(i, i, 1.0);
-  for (int i = zero_; i < zero_ + nonnegative_; ++i) {
-    if (v[i] > 0.0) trips.emplace_back(i, i, 1.0);
+  // Pattern: every entry of every cone's diagonal block (scalars for the zero cone and R₊), stored
+  // whatever the values, so that a D already holding it only gets new values.
+  Eigen::Index stored = zero_ + nonnegative_;
+  for (const auto* blocks : {&soc_, &psd_}) {
+    for (const Block& b : *blocks) stored += static_cast<Eigen::Index>(b.dim) * b.dim;
   }
+  if (!(D->rows() == m_ && D->cols() == m_ && D->isCompressed() && D->nonZeros() == stored)) {
+    std::vector<Eigen::Triplet<double>> pattern;
+    pattern.reserve(static_cast<size_t>(stored));
+    for (int i = 0; i < zero_ + nonnegative_; ++i) pattern.emplace_back(i, i, 0.0);
+    for (const auto* blocks : {&soc_, &psd_}) {
+      for (const Block& b : *blocks) {
+        for (int j = 0; j < b.dim; ++j) {
+          for (int i = 0; i < b.dim; ++i) pattern.emplace_back(b.offset + i, b.offset + j, 0.0);
+        }
+      }
+    }
+    D->resize(m_, m_);
+    D->setFromTriplets(pattern.begin(), pattern.end());
+  }
+  // Entry (i, j) of a block: the block's columns hold exactly its rows, in order.
+  const int* outer = D->outerIndexPtr();
+  const int* inner = D->innerIndexPtr();
+  double* values = D->valuePtr();
+  const auto entry = [&](int i, int j) -> double& {
+    return values[outer[j] + (i - inner[outer[j]])];
+  };
+  for (int i = 0; i < zero_; ++i) entry(i, i) = 1.0;
+  for (int i = zero_; i < zero_ + nonnegative_; ++i) entry(i, i) = v[i] > 0.0 ? 1.0 : 0.0;
   for (const Block& b : soc_) {
     const int o = b.offset, k = b.dim;
     const double v0 = v[o];
     const double r = v.segment(o + 1, k - 1).norm();
-    if (r <= v0) {
-      for (int i = 0; i < k; ++i) trips.emplace_back(o + i, o + i, 1.0);
-    } else if (r > -v0) {
-      const Eigen::VectorXd u = v.segment(o + 1, k - 1) / r;
-      const double ratio = v0 / r;
-      trips.emplace_back(o, o, 0.5);
-      for (int i = 1; i < k; ++i) {
-        trips.emplace_back(o, o + i, 0.5 * u[i - 1]);
-        trips.emplace_back(o + i, o, 0.5 * u[i - 1]);
-        for (int j = 1; j < k; ++j) {
-          const double value =
-              (i == j ? 0.5 * (1.0 + ratio) : 0.0) - 0.5 * ratio * u[i - 1] * u[j - 1];
-          if (value != 0.0) trips.emplace_back(o + i, o + j, value);
+    const bool inside = r <= v0, opposite = r <= -v0;
+    const double ratio = inside || opposite ? 0.0 : v0 / r;
+    for (int j = 0; j < k; ++j) {
+      for (int i = 0; i < k; ++i) {
+        double value;
+        if (inside || opposite) {
+          value = inside && i == j ? 1.0 : 0.0;
+        } else if (i == 0 && j == 0) {
+          value = 0.5;
+        } else if (i == 0 || j == 0) {
+          value = 0.5 * v[o + i + j] / r;
+        } else {
+          value =
+              (i == j ? 0.5 * (1.0 + ratio) : 0.0) - 0.5 * ratio * (v[o + i] / r) * (v[o + j] / r);
         }
+        entry(o + i, o + j) = value;
       }
     }
   }
@@ -223,13 +249,9 @@ void ConeSet::ProjectionJacobian(const Eigen::VectorXd& v, Eigen::SparseMatrix<d
       Smat(unit.data(), p, &E);
       const Eigen::MatrixXd T = Q * (B.cwiseProduct(Q.transpose() * E * Q)) * Q.transpose();
       Svec(T, col.data());
-      for (int r = 0; r < b.dim; ++r) {
-        if (col[r] != 0.0) trips.emplace_back(b.offset + r, b.offset + c, col[r]);
-      }
+      for (int r = 0; r < b.dim; ++r) entry(b.offset + r, b.offset + c) = col[r];
     }
   }
-  D->resize(m_, m_);
-  D->setFromTriplets(trips.begin(), trips.end());
 }
 
 template <typename Svd>

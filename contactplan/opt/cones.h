@@ -64,9 +64,11 @@ class ConeSet {
   void ShiftToInterior(Eigen::VectorXd* u, double threshold, double target) const;
 
   // DΠ_K*(v): Jacobian of the projection onto the dual cone (the zero cone's dual is R, Π =
-  // identity) as a block-diagonal m×m matrix. R₊: 1 if v_i > 0 else 0. Q: I if v ∈ Q, 0 if v ∈ −Q,
-  // else ½[1, ūᵀ; ū, (1 + v₀/‖v₁‖) I − (v₀/‖v₁‖) ūūᵀ] (ū = v₁/‖v₁‖). S₊: with V = Q diag(θ) Qᵀ, dV
-  // ↦ Q (B ∘ (Qᵀ dV Q)) Qᵀ, B_ij = (θ_i⁺ − θ_j⁺)/(θ_i − θ_j) (1 or 0 where θ_i = θ_j).
+  // identity) as a block-diagonal m×m matrix that stores every entry of each cone's block (a
+  // pattern fixed by the cones: a D already holding it is refilled without allocation). R₊: 1 if
+  // v_i > 0 else 0. Q: I if v ∈ Q, 0 if v ∈ −Q, else ½[1, ūᵀ; ū, (1 + v₀/‖v₁‖) I − (v₀/‖v₁‖) ūūᵀ]
+  // (ū = v₁/‖v₁‖). S₊: with V = Q diag(θ) Qᵀ, dV ↦ Q (B ∘ (Qᵀ dV Q)) Qᵀ, B_ij = (θ_i⁺ − θ_j⁺)/(θ_i
+  // − θ_j) (1 or 0 where θ_i = θ_j).
   void ProjectionJacobian(const Eigen::VectorXd& v, Eigen::SparseMatrix<double>* D) const;
 
   // Computes the NT scaling of (s, z); false if either is not strictly interior.

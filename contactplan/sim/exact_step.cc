@@ -6,28 +6,29 @@
 namespace contactplan::sim {
 namespace {
 
-// Dense matrix (its upper triangle when `upper`) → sparse with every entry stored: a fixed pattern,
+// sign · dense (its upper triangle when `upper`) → sparse with every entry stored: a fixed pattern,
 // so perturbations keep it, and a matrix already holding that pattern only gets new values.
-void DenseToSparse(const Eigen::MatrixXd& dense, Eigen::SparseMatrix<double>* sparse, bool upper) {
+void DenseToSparse(const Eigen::MatrixXd& dense, double sign, bool upper,
+                   Eigen::SparseMatrix<double>* sparse) {
   const Eigen::Index rows = dense.rows(), cols = dense.cols();
   const Eigen::Index stored = upper ? cols * (cols + 1) / 2 : rows * cols;
-  if (sparse->rows() == rows && sparse->cols() == cols && sparse->isCompressed() &&
-      sparse->nonZeros() == stored) {
-    double* value = sparse->valuePtr();
+  if (!(sparse->rows() == rows && sparse->cols() == cols && sparse->isCompressed() &&
+        sparse->nonZeros() == stored)) {
+    std::vector<Eigen::Triplet<double>> triplets;
+    triplets.reserve(static_cast<size_t>(stored));
     for (Eigen::Index j = 0; j < cols; ++j) {
-      const Eigen::Index end = upper ? j + 1 : rows;
-      for (Eigen::Index i = 0; i < end; ++i) *value++ = dense(i, j);
+      for (Eigen::Index i = 0; i < (upper ? j + 1 : rows); ++i) {
+        triplets.emplace_back(static_cast<int>(i), static_cast<int>(j), 0.0);
+      }
     }
-    return;
+    sparse->resize(rows, cols);
+    sparse->setFromTriplets(triplets.begin(), triplets.end());
   }
-  std::vector<Eigen::Triplet<double>> triplets;
-  triplets.reserve(static_cast<size_t>(dense.size()));
-  for (int j = 0; j < dense.cols(); ++j) {
-    for (int i = 0; i < (upper ? j + 1 : dense.rows()); ++i)
-      triplets.emplace_back(i, j, dense(i, j));
+  double* value = sparse->valuePtr();
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    const Eigen::Index end = upper ? j + 1 : rows;
+    for (Eigen::Index i = 0; i < end; ++i) *value++ = sign * dense(i, j);
   }
-  sparse->resize(dense.rows(), dense.cols());
-  sparse->setFromTriplets(triplets.begin(), triplets.end());
 }
 
 // λ from the conic dual y (see header).
@@ -60,17 +61,18 @@ void ExactStepSolver::Assemble(const StepProblem& problem, ConeModel cone) {
   }
   const int rows = static_cast<int>(constraint_.rows());
   const int n = problem.num_velocities();
-  DenseToSparse(problem.Q, &conic_.P, true);
+  DenseToSparse(problem.Q, 1.0, true, &conic_.P);
   conic_.c = -problem.tau;
-  DenseToSparse(cone == ConeModel::kIcecream ? Eigen::MatrixXd(-constraint_) : constraint_,
-                &conic_.A, false);
+  DenseToSparse(constraint_, cone == ConeModel::kIcecream ? -1.0 : 1.0, false, &conic_.A);
   conic_.b = rhs_;
-  conic_.cones = opt::ConeSpec();
-  if (cone == ConeModel::kIcecream) {
-    conic_.cones.second_order.assign(problem.num_contacts(), problem.rows_per_contact());
-  } else {
-    conic_.cones.nonnegative = rows;
-  }
+  // Field by field, so that the cone vectors keep their storage from step to step.
+  opt::ConeSpec& cones = conic_.cones;
+  cones.zero = 0;
+  cones.nonnegative = cone == ConeModel::kIcecream ? 0 : rows;
+  cones.second_order.assign(cone == ConeModel::kIcecream ? problem.num_contacts() : 0,
+                            problem.rows_per_contact());
+  cones.rotated.clear();
+  cones.psd.clear();
   cone_ = cone;
   setup_rows_ = rows;
   setup_cols_ = n;
@@ -91,8 +93,16 @@ const ExactStepResult& ExactStepSolver::Solve(const StepProblem& problem,
   } else {
     solver_.Setup(conic_, options.conic);
     setup_ = true;
+    has_warm_start_ = false;
   }
-  const opt::SolveResult& solved = solver_.Solve();
+  const opt::SolveResult& solved =
+      options.warm_start && has_warm_start_ ? solver_.Solve(x0_, s0_, y0_) : solver_.Solve();
+  has_warm_start_ = solved.status == opt::SolveStatus::kSolved;
+  if (has_warm_start_) {
+    x0_ = solved.x;
+    s0_ = solved.s;
+    y0_ = solved.y;
+  }
   result_.status = solved.status;
   result_.iterations = solved.iterations;
   result_.v = solved.x;

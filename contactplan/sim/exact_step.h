@@ -25,6 +25,10 @@ namespace contactplan::sim {
 struct ExactStepOptions {
   ConeModel cone = ConeModel::kIcecream;
   opt::SolverOptions conic;  // Tolerances and caps of the interior-point solver.
+  // Start the interior-point solver from the previous solve's (x, s, y) when that solve ended
+  // kSolved and the structure (cone form, contact and velocity counts) is unchanged, instead of
+  // its cold start. The step then depends on the previous call within the solver's tolerances.
+  bool warm_start = false;
 };
 
 struct ExactStepResult {
@@ -40,6 +44,8 @@ class ExactStepSolver {
  public:
   // Throws io::InputError for invalid problem data (ValidateStepProblem).
   const ExactStepResult& Solve(const StepProblem& problem, const ExactStepOptions& options);
+  // Forgets the previous solution (ExactStepOptions::warm_start): the next Solve starts cold.
+  void ClearWarmStart() { has_warm_start_ = false; }
   // ∂v*/∂p and ∂λ/∂p at the last kSolved solve of `problem`; false when it did not solve.
   bool Differentiate(const StepProblem& problem, const StepProblemTangent& tangent,
                      StepDerivatives* derivatives);
@@ -52,8 +58,10 @@ class ExactStepSolver {
   ConeModel cone_ = ConeModel::kIcecream;
   int setup_rows_ = -1, setup_cols_ = -1;
   bool setup_ = false;
-  Eigen::MatrixXd constraint_;  // J (icecream) or G (pyramid).
-  Eigen::VectorXd rhs_;         // e.
+  bool has_warm_start_ = false;
+  Eigen::VectorXd x0_, s0_, y0_;  // The last kSolved solution (warm start).
+  Eigen::MatrixXd constraint_;    // J (icecream) or G (pyramid).
+  Eigen::VectorXd rhs_;           // e.
   ExactStepResult result_;
   Eigen::MatrixXd dc_, db_, dconstraint_;  // Differentiate: the data's tangent columns.
   opt::ConicSolutionDerivatives solution_;

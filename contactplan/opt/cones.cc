@@ -27,12 +27,17 @@ double SocMinEigenvalue(const double* u, int k) {
   return u[0] - std::sqrt(norm1);
 }
 
-// Smallest α > 0 with f(α) = aα² + bα + c = 0 (c > 0), or +∞ if f stays positive.
+// Smallest α > 0 with f(α) = aα² + bα + c = 0 (c > 0), or +∞ if f stays positive. A discriminant
+// below zero only by rounding (|b² − 4ac| ≤ 1e-10 b²) counts as the double root −b/(2a): a path
+// that grazes the cone's boundary, where two nearby roots may be lost to cancellation.
 double FirstPositiveRoot(double a, double b, double c) {
   const double scale = std::max({std::abs(a), std::abs(b), c});
   if (std::abs(a) <= 1e-15 * scale) return b < 0.0 ? -c / b : kInf;
   const double disc = b * b - 4.0 * a * c;
-  if (disc < 0.0) return kInf;
+  if (disc < 0.0) {
+    const double vertex = -b / (2.0 * a);
+    return -disc <= 1e-10 * b * b && vertex > 0.0 ? vertex : kInf;
+  }
   const double q = -0.5 * (b + std::copysign(std::sqrt(disc), b));
   double alpha = kInf;
   const double r1 = q / a;
@@ -498,6 +503,8 @@ double ConeSet::StepLength(const Eigen::VectorXd& d, double alpha_max) const {
     for (int i = 1; i < k; ++i) b_coef -= l[i] * dp[i];
     alpha =
         std::min(alpha, FirstPositiveRoot(SocResidual(dp, k), 2.0 * b_coef, lambda_residual_[c]));
+    // The residual t² − ‖x‖² is positive on −Q too: t must stay positive as well.
+    if (dp[0] < 0.0) alpha = std::min(alpha, -l[0] / dp[0]);
   }
   for (size_t c = 0; c < psd_.size(); ++c) {
     // Λ + α D ⪰ 0  ⇔  I + α Λ^{−1/2} D Λ^{−1/2} ⪰ 0.

@@ -261,6 +261,38 @@ TEST_P(CvxoptPeer, StatusAndObjectiveAgreeWithCvxopt) {
   }
 }
 
+// A planar-pushing trust-region subproblem (plan/local/trajopt.cc, 4 knots: 20 dynamics rows, 32
+// bounds, 4 motion-set cones Q³ and 3 trust-region cones Q²) on which a Newton step grazed the apex
+// of a Q² and the step length missed the two nearby roots of t² − ‖x‖², so that s landed in −Q
+// (reported numerical_error). Dense and sparse paths against CVXOPT (told the problem is feasible
+// and bounded, as every trust-region subproblem is: CVXOPT's QP solver has no certificates).
+TEST(CvxoptPeerFixture, TrajoptSubproblemGrazingAConeApexSolves) {
+  const char* source_dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
+  ASSERT_NE(source_dir, nullptr) << "CONTACTPLAN_SOURCE_DIR is set by ctest";
+  const std::string fixture =
+      std::string(source_dir) + "/contactplan/opt/test/data/trajopt_pusher_apex.json";
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("contactplan_cvxopt_fixture_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string command = std::string(kPython) + " " + source_dir +
+                              "/contactplan/opt/test/cvxopt_peer.py --known-feasible " +
+                              (dir / "cvxopt.json").string() + " " + fixture;
+  ASSERT_EQ(std::system(command.c_str()), 0) << "CVXOPT peer failed: " << command;
+  const nlohmann::json peer = nlohmann::json::parse(io::ReadFile((dir / "cvxopt.json").string()));
+  std::filesystem::remove_all(dir);
+  const nlohmann::json& theirs = peer.at("trajopt_pusher_apex");
+  ASSERT_EQ(theirs.at("status").get<std::string>(), "solved");
+  const double reference = theirs.at("primal_objective").get<double>();
+  const ConicProblem problem = ParseConicJson(io::ReadFile(fixture), fixture);
+  for (KktMethod method : {KktMethod::kDense, KktMethod::kSparse}) {
+    SolverOptions options;
+    options.kkt_method = method;
+    const SolveResult ours = Solve(problem, options);
+    ASSERT_EQ(ours.status, SolveStatus::kSolved) << ours.summary();
+    EXPECT_NEAR(ours.primal_objective, reference, 1e-7 * std::max(1.0, std::abs(reference)));
+  }
+}
+
 std::vector<PeerCase> AllCases() {
   std::vector<PeerCase> cases;
   for (Shape shape : {Shape::kLp, Shape::kQp, Shape::kSocp, Shape::kSocQp, Shape::kSdp}) {

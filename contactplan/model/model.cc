@@ -24,6 +24,15 @@ std::string JointName(const mjModel* m, int j) {
   return name ? name : "#" + std::to_string(j);
 }
 
+// M = 0, as one linear fill when M's columns are contiguous (Eigen fills a Ref column by column).
+void SetZero(Eigen::Ref<Eigen::MatrixXd> M) {
+  if (M.outerStride() == M.rows()) {
+    Eigen::Map<Eigen::VectorXd>(M.data(), M.size()).setZero();
+  } else {
+    M.setZero();
+  }
+}
+
 }  // namespace
 
 Model::~Model() {
@@ -208,7 +217,7 @@ void Model::NormalizeQuaternions(Eigen::Ref<Eigen::VectorXd> q) const {
 
 void Model::ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
                                   Eigen::Ref<Eigen::MatrixXd> E) const {
-  E.setZero();
+  SetZero(E);
   for (const ObjectInfo& object : objects_) {
     const int iq = object.q_index, iv = object.v_index;
     if (object.kind == ObjectKind::kPlanar) {
@@ -223,7 +232,7 @@ void Model::ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
     E.block<4, 3>(iq + 3, iv + 3) = 0.5 * G;
   }
   const int nr = nq_r();
-  E.bottomRightCorner(nr, nr).setIdentity();
+  E.bottomRightCorner(nr, nr).diagonal().setOnes();
 }
 
 namespace {
@@ -267,8 +276,9 @@ void Model::IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
                                const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
                                Eigen::Ref<Eigen::MatrixXd> D_q,
                                Eigen::Ref<Eigen::MatrixXd> D_v) const {
-  D_q.setIdentity();
-  D_v.setZero();
+  SetZero(D_q);
+  D_q.diagonal().setOnes();
+  SetZero(D_v);
   for (const ObjectInfo& object : objects_) {
     const int iq = object.q_index, iv = object.v_index;
     if (object.kind == ObjectKind::kPlanar) {
@@ -284,12 +294,12 @@ void Model::IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
     D_v.block<4, 3>(iq + 3, iv + 3) = dt * QuatLeft(quat) * D_delta;
   }
   const int nr = nq_r();
-  D_v.bottomRightCorner(nr, nr) = dt * Eigen::MatrixXd::Identity(nr, nr);
+  D_v.bottomRightCorner(nr, nr).diagonal().setConstant(dt);
 }
 
 void Model::ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>& q,
                                          Eigen::Ref<Eigen::MatrixXd> E_inv) const {
-  E_inv.setZero();
+  SetZero(E_inv);
   for (const ObjectInfo& object : objects_) {
     const int iq = object.q_index, iv = object.v_index;
     E_inv.block<3, 3>(iv, iq).setIdentity();
@@ -301,7 +311,7 @@ void Model::ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>
     }
   }
   const int nr = nq_r();
-  E_inv.bottomRightCorner(nr, nr).setIdentity();
+  E_inv.bottomRightCorner(nr, nr).diagonal().setOnes();
 }
 
 void Model::CheckConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q,

@@ -16,8 +16,10 @@ namespace contactplan::sim {
 struct NewtonBuffers {
   Eigen::VectorXd x, g, dx, Qx, Qdx;
   Eigen::VectorXd u, u_trial, Adx, grad_u;  // u = A x + e and ∇_u Σ ψ_i (m).
-  // ∇²F, lower triangle (n × n); after a factorization, its Cholesky factor L (∇²F = L Lᵀ).
+  // ∇²F, lower triangle (n × n); after a factorization, its factor M (∇²F = Mᵀ M, FactorCholesky)
+  // with the envelope `last` (n).
   Eigen::MatrixXd H;
+  std::vector<int> last;
   Eigen::MatrixXd hess_u;  // ∇²ψ_i side by side (r × m).
   // Per contact i, the columns where its rows of A are nonzero, support[offset[i] … offset[i + 1]),
   // and those columns of its rows side by side in A_support (r × offset[n_c]).
@@ -35,6 +37,7 @@ struct NewtonBuffers {
     Adx.resize(m);
     grad_u.resize(m);
     H.resize(n, n);
+    last.resize(static_cast<size_t>(n));
     hess_u.resize(r, m);
     const int n_c = m / r;
     A_support.resize(r, static_cast<Eigen::Index>(n) * n_c);
@@ -54,11 +57,10 @@ struct BarrierWorkspace::Buffers {
   Eigen::VectorXd e;        // [φ_i / h; 0] stacked (m).
   Eigen::VectorXd v_start;  // The strictly feasible start, where κ continuation restarts.
   Eigen::MatrixXd Z, Y;     // Derivative buffers (m × k).
-  // W Jc with W = blockdiag(∇²ψ_i) at v* (m × n), and its normal rows divided by h (n_c × n).
-  Eigen::MatrixXd WJc, WJc_normal;
+  Eigen::MatrixXd WJc;      // W Jc with W = blockdiag(∇²ψ_i) at v* (m × n).
   // W_i Jc_i on the supports of main.A_support (r × n n_c), and transposed derivative buffers:
-  // ∂v/∂p, ∂φ/∂p / h and ∂λ/∂p, k_dual rows each.
-  Eigen::MatrixXd WA, dv_t, dphi_t, dlambda_t;
+  // ∂v/∂p and ∂φ/∂p (k rows each).
+  Eigen::MatrixXd WA, dv_t, dphi_t;
   // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H).
   bool converged = false;
   double kappa = 0.0;
@@ -82,7 +84,6 @@ struct BarrierWorkspace::Buffers {
     e.setZero(m);
     v_start.resize(n);
     WJc.resize(m, n);
-    WJc_normal.resize(n_c, n);
     WA.resize(r, static_cast<Eigen::Index>(n) * n_c);
   }
 };
@@ -105,18 +106,95 @@ constexpr double kMinStartMargin = 1e-6;
 // that the resting contacts which send a step to phase 1 need few iterations to cross s < 0.
 constexpr double kPhase1StartGap = 1e-3;
 
-// H = L Lᵀ in place on the lower triangle of H (Eigen's in-place LLT on a Ref: no copy of H).
-// Returns false unless H is numerically positive definite.
-bool FactorCholesky(Eigen::MatrixXd* H) {
-  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(*H);
-  return llt.info() == Eigen::Success;
+// Cholesky factorization in reversed variable order, H = Mᵀ M with M lower triangular (that is,
+// P H P = (P Mᵀ P)(P M P) with P the reversal), in place on the lower triangle of H. Eliminating
+// the last variable first keeps M within H's envelope: with last[j] the largest i ≥ j where H(i, j)
+// ≠ 0, column j of M is zero below row last[j]. contactplan orders the object velocities, which
+// every contact couples, first, so that their rows are eliminated last and the robot's chains fill
+// in nothing. By rows b = n − 1, …, 0, with the columns of M below b already final:
+//   M(b, b) = sqrt(H(b, b) − Σ_{p>b} M(p, b)²),
+//   M(b, a) = (H(b, a) − Σ_{p>b} M(p, a) M(p, b)) / M(b, b)  for a < b with last[a] ≥ b.
+// Fills `last` and returns false unless H is numerically positive definite.
+bool FactorCholesky(Eigen::MatrixXd* H, std::vector<int>* last) {
+  const int n = static_cast<int>(H->rows());
+  for (int j = 0; j < n; ++j) {
+    int i = n - 1;
+    while (i > j && (*H)(i, j) == 0.0) --i;
+    (*last)[static_cast<size_t>(j)] = i;
+  }
+  for (int b = n - 1; b >= 0; --b) {
+    const int end_b = (*last)[static_cast<size_t>(b)] + 1;
+    const auto column_b = H->col(b);
+    const double pivot = (*H)(b, b) - column_b.segment(b + 1, end_b - b - 1).squaredNorm();
+    if (!(pivot > 0.0)) return false;
+    const double diagonal = std::sqrt(pivot);
+    (*H)(b, b) = diagonal;
+    const double inverse = 1.0 / diagonal;
+    for (int a = 0; a < b; ++a) {
+      const int end_a = (*last)[static_cast<size_t>(a)] + 1;
+      if (end_a <= b) continue;
+      // The products are short (a few robot joints) or few (the object rows): a plain loop.
+      const double* column_a = H->col(a).data();
+      double sum = column_a[b];
+      for (int p = b + 1; p < std::min(end_a, end_b); ++p) sum -= column_a[p] * column_b(p);
+      (*H)(b, a) = sum * inverse;
+    }
+  }
+  return true;
 }
 
-// X ← (L Lᵀ)⁻¹ X for the factor L in the lower triangle of `L`.
-template <typename Derived>
-void SolveCholesky(const Eigen::MatrixXd& L, Eigen::MatrixBase<Derived>* X) {
-  L.triangularView<Eigen::Lower>().solveInPlace(*X);
-  L.triangularView<Eigen::Lower>().adjoint().solveInPlace(*X);
+// x ← (Mᵀ M)⁻¹ x for the factor M of FactorCholesky: Mᵀ y = x by rows n − 1, …, 0, then M x = y
+// by columns 0, …, n − 1, both on the envelope.
+void SolveCholesky(const Eigen::MatrixXd& M, const std::vector<int>& last, Eigen::VectorXd* x) {
+  const int n = static_cast<int>(M.rows());
+  double* y = x->data();
+  for (int a = n - 1; a >= 0; --a) {
+    const double* column = M.col(a).data();
+    double sum = y[a];
+    for (int p = a + 1; p <= last[static_cast<size_t>(a)]; ++p) sum -= column[p] * y[p];
+    y[a] = sum / column[a];
+  }
+  for (int a = 0; a < n; ++a) {
+    const double* column = M.col(a).data();
+    const double y_a = y[a] / column[a];
+    y[a] = y_a;
+    for (int p = a + 1; p <= last[static_cast<size_t>(a)]; ++p) y[p] -= y_a * column[p];
+  }
+}
+
+// Rows [row, row + P) of Xᵀ ← Xᵀ (Mᵀ M)⁻¹ (Xᵀ is k × n, one column per variable): the two
+// triangular solves of SolveCholesky with a P-vector in place of each scalar, accumulated in
+// registers.
+template <int P>
+void SolveCholeskyRows(const Eigen::MatrixXd& M, const std::vector<int>& last, int row,
+                       Eigen::MatrixXd* Xt) {
+  using Block = Eigen::Matrix<double, P, 1>;
+  const int n = static_cast<int>(M.rows());
+  for (int a = n - 1; a >= 0; --a) {
+    Block sum = Xt->template block<P, 1>(row, a);
+    for (int p = a + 1; p <= last[static_cast<size_t>(a)]; ++p) {
+      sum -= M(p, a) * Xt->template block<P, 1>(row, p);
+    }
+    Xt->template block<P, 1>(row, a) = sum / M(a, a);
+  }
+  for (int a = 0; a < n; ++a) {
+    Block sum = Xt->template block<P, 1>(row, a);
+    for (int p = 0; p < a; ++p) {
+      if (last[static_cast<size_t>(p)] >= a) sum -= M(a, p) * Xt->template block<P, 1>(row, p);
+    }
+    Xt->template block<P, 1>(row, a) = sum / M(a, a);
+  }
+}
+
+// Xᵀ ← Xᵀ (Mᵀ M)⁻¹, i.e. X ← (Mᵀ M)⁻¹ X column by column, for the factor M of FactorCholesky.
+void SolveCholeskyTransposed(const Eigen::MatrixXd& M, const std::vector<int>& last,
+                             Eigen::MatrixXd* Xt) {
+  const int k = static_cast<int>(Xt->rows());
+  int row = 0;
+  for (; row + 12 <= k; row += 12) SolveCholeskyRows<12>(M, last, row, Xt);
+  for (; row + 4 <= k; row += 4) SolveCholeskyRows<4>(M, last, row, Xt);
+  for (; row + 2 <= k; row += 2) SolveCholeskyRows<2>(M, last, row, Xt);
+  if (row < k) SolveCholeskyRows<1>(M, last, row, Xt);
 }
 
 // F(x) = κ (½ xᵀ Q x − τᵀ x) + Σ_i ψ_i(u_i),  u = A x + e,  u_i = rows r i … r i + r − 1.
@@ -242,11 +320,14 @@ double BarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
 template <int D>
 double StartBarrierSum(const BarrierTerms& terms, const Eigen::VectorXd& u) {
   constexpr int R = 1 + D;
+  LogSum log_sum;
   for (int i = 0; i < terms.mu.size(); ++i) {
     const auto u_i = u.template segment<R>(R * i);
     if (ContactBarrier<D>::Margin(terms.cone, terms.mu(i), u_i) < kMinStartMargin) return kInf;
+    // A margin of kMinStartMargin > 0 makes the argument positive.
+    log_sum.Add(ContactBarrier<D>::Argument(terms.cone, terms.mu(i), u_i));
   }
-  return BarrierSum<D>(terms, u);
+  return -log_sum.Value();
 }
 
 // Fills b->support, b->offset and b->A_support from terms.A: a contact Jacobian touches only the
@@ -260,7 +341,7 @@ void FindSupports(const BarrierTerms& terms, NewtonBuffers* b) {
     b->offset[static_cast<size_t>(i)] = k;
     for (int j = 0; j < n; ++j) {
       const auto column = terms.A.template block<R, 1>(R * i, j);
-      if (column.isZero(0.0)) continue;
+      if ((column.array() == 0.0).all()) continue;
       b->A_support.template block<R, 1>(0, k) = column;
       b->support[static_cast<size_t>(k++)] = j;
     }
@@ -341,16 +422,16 @@ struct NewtonReport {
   double decrement = kInf;  // λ²/2 at the returned x.
 };
 
-// Damped Newton on F from the strictly feasible b->x; adds the steps taken to *steps. On return b
-// holds F's derivatives at b->x and, when converged, the Cholesky factor of ∇²F(b->x). With
-// `stop_at_negative_last` it also stops at the first iterate whose last coordinate is negative.
+// Damped Newton on F from the strictly feasible b->x, with b's supports (FindSupports) those of
+// terms.A; adds the steps taken to *steps. On return b holds F's derivatives at b->x and, when
+// converged, the Cholesky factor of ∇²F(b->x). With `stop_at_negative_last` it also stops at the
+// first iterate whose last coordinate is negative.
 template <int D>
 NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& options,
                              bool stop_at_negative_last, NewtonBuffers* b, int* steps) {
   const double alpha = options.armijo_fraction;
   const double full_step_decrement = (1.0 - 2.0 * alpha) / 4.0;
   NewtonReport report;
-  FindSupports<D>(terms, b);
   MultiplySupported<D>(*b, b->x, &b->u);
   b->u += terms.e;
   b->Qx.noalias() = terms.Q * b->x;
@@ -365,12 +446,12 @@ NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& op
       report.exit = NewtonExit::kNumericalFailure;
       return report;
     }
-    if (!FactorCholesky(&b->H)) {
+    if (!FactorCholesky(&b->H, &b->last)) {
       report.exit = NewtonExit::kNumericalFailure;
       return report;
     }
     b->dx = -b->g;
-    SolveCholesky(b->H, &b->dx);
+    SolveCholesky(b->H, b->last, &b->dx);
     const double decrement_sq = -b->g.dot(b->dx);
     report.decrement = 0.5 * decrement_sq;
     if (!std::isfinite(decrement_sq)) {
@@ -436,6 +517,7 @@ bool FindStrictlyFeasibleStart(const StepProblem& problem, const BarrierOptions&
   b.x(n) = s0;
   const double nu = (options.cone == ConeModel::kIcecream ? 2.0 : 2.0 * D) * n_c;
   const BarrierTerms terms{w->Q1, w->tau1, w->A1, w->e, problem.mu, options.cone, 1.0};
+  FindSupports<D>(terms, &b);
   for (double t = nu / s0;; t *= kPhase1Factor) {
     w->tau1(n) = -t;
     const NewtonReport report = MinimizeBarrier<D>(terms, options, true, &b, steps);
@@ -490,11 +572,14 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
 
   // Start: the best strictly feasible one of v = Q⁻¹τ (where ½ vᵀQv − τᵀv = −½ τᵀv), v = 0 and
   // the caller's guess.
+  FindSupports<D>(terms, &b);
   b.H.triangularView<Eigen::Lower>() = problem.Q;
-  if (!FactorCholesky(&b.H)) throw io::InputError("", "Q", "a symmetric positive definite matrix");
+  if (!FactorCholesky(&b.H, &b.last)) {
+    throw io::InputError("", "Q", "a symmetric positive definite matrix");
+  }
   b.x = problem.tau;
-  SolveCholesky(b.H, &b.x);
-  b.u_trial.noalias() = problem.Jc * b.x;
+  SolveCholesky(b.H, b.last, &b.x);
+  MultiplySupported<D>(b, b.x, &b.u_trial);
   b.u_trial += w->e;
   const double free_value =
       -0.5 * options.kappa * problem.tau.dot(b.x) + StartBarrierSum<D>(terms, b.u_trial);
@@ -502,7 +587,7 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
   if (zero_value < free_value) b.x.setZero();
   double start_value = std::min(zero_value, free_value);
   if (v_guess != nullptr) {
-    b.u_trial.noalias() = problem.Jc * *v_guess;
+    MultiplySupported<D>(b, *v_guess, &b.u_trial);
     b.u_trial += w->e;
     b.Qx.noalias() = problem.Q * *v_guess;
     const double guess_value =
@@ -573,9 +658,52 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
 void NonzeroColumnRange(const Eigen::MatrixXd& X, int* first, int* last) {
   const int k = static_cast<int>(X.cols());
   *first = 0;
-  while (*first < k && X.col(*first).isZero(0.0)) ++*first;
+  while (*first < k && (X.col(*first).array() == 0.0).all()) ++*first;
   *last = k;
-  while (*last > *first && X.col(*last - 1).isZero(0.0)) --*last;
+  while (*last > *first && (X.col(*last - 1).array() == 0.0).all()) --*last;
+}
+
+// Rows [row, row + P) of the transposed right-hand sides w->dv_t −= Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h,
+// on the supports (w->WA) and from the transposed ∂φ/∂p in w->dphi_t.
+template <int P>
+void SubtractNormalRows(double h, int row, BarrierWorkspace::Buffers* w) {
+  const NewtonBuffers& b = w->main;
+  for (size_t i = 0; i + 1 < b.offset.size(); ++i) {
+    const Eigen::Matrix<double, P, 1> dphi_i =
+        w->dphi_t.template block<P, 1>(row, static_cast<Eigen::Index>(i)) / h;
+    for (int a = b.offset[i]; a < b.offset[i + 1]; ++a) {
+      w->dv_t.template block<P, 1>(row, b.support[static_cast<size_t>(a)]) -= w->WA(0, a) * dphi_i;
+    }
+  }
+}
+
+// Columns [row, row + P) of ∂λ/∂p, from the transposed ∂v/∂p in w->dv_t and ∂φ/∂p in w->dphi_t
+// (zero outside the parameters [first, last)), per contact i in P × (1 + D) registers:
+//   ∂f_iᵀ = −(1/κ) (Σ_a ∂v_{support a}ᵀ (W_i Jc_i)_aᵀ + ∂φ_iᵀ (column 0 of W_i)ᵀ / h),
+// and ∂λ_i = diag(μ_i, 1, …) ∂f_i.
+template <int D, int P>
+void DualRows(const StepProblem& problem, int first, int last, int row,
+              const BarrierWorkspace::Buffers* w, StepDerivatives* out) {
+  constexpr int R = 1 + D;
+  const NewtonBuffers& b = w->main;
+  const bool has_dphi = row < last && row + P > first;
+  for (int i = 0; i < problem.num_contacts(); ++i) {
+    Eigen::Matrix<double, P, R> df_t;
+    if (has_dphi) {
+      df_t.noalias() = w->dphi_t.template block<P, 1>(row, i) *
+                       (b.hess_u.template block<R, 1>(0, R * i).transpose() / problem.h);
+    } else {
+      df_t.setZero();
+    }
+    const int end = b.offset[static_cast<size_t>(i) + 1];
+    for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
+      df_t.noalias() += w->dv_t.template block<P, 1>(row, b.support[static_cast<size_t>(a)]) *
+                        w->WA.template block<R, 1>(0, a).transpose();
+    }
+    Eigen::Matrix<double, R, 1> scale = Eigen::Matrix<double, R, 1>::Constant(-1.0 / w->kappa);
+    scale(0) *= problem.mu(i);
+    out->dlambda.template block<R, P>(R * i, row).noalias() = scale.asDiagonal() * df_t.transpose();
+  }
 }
 
 // The first k_dual columns of ∂λ/∂p (k_dual ≤ k).
@@ -592,11 +720,11 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
   // H ∂v/∂p = κ ∂τ/∂p − Jcᵀ W Z − (∂Jc/∂p)ᵀ ∇ψ, Z = ∂Jc/∂p v* + [∂φ/∂p / h; 0] the explicit
   // part of ∂u/∂p, W = blockdiag(W_i) symmetric. Then ∂f/∂p = −(1/κ) W ∂u/∂p
   // = −(1/κ) (W Jc ∂v/∂p + W Z), and ∂λ/∂p scales the normal rows by μ.
-  out->dv = w->kappa * tangent.dtau;
   if (tangent.dJc.empty()) {
     // Without ∂Jc/∂p, Z has only normal rows: Jcᵀ W Z = (W Jc)_nᵀ ∂φ/∂p / h, and W_i Z_i =
-    // (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i is formed on Jc_i's support (WA, as A_support), the
-    // product with ∂φ/∂p over its nonzero columns only.
+    // (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i is formed on Jc_i's support (WA, as A_support), and
+    // everything is transposed (one column per velocity or contact row, one row per parameter),
+    // so that the supports select columns. ∂φ/∂p enters on its nonzero columns [first, last) only.
     for (int i = 0; i < n_c; ++i) {
       const typename ContactBarrier<D>::Mat W_i = b.hess_u.template middleCols<R>(R * i);
       const int end = b.offset[static_cast<size_t>(i) + 1];
@@ -604,35 +732,24 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
         w->WA.template block<R, 1>(0, a).noalias() = W_i * b.A_support.template block<R, 1>(0, a);
       }
     }
-    w->WJc_normal.setZero();
-    for (int i = 0; i < n_c; ++i) {
-      const int end = b.offset[static_cast<size_t>(i) + 1];
-      for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
-        w->WJc_normal(i, b.support[static_cast<size_t>(a)]) = w->WA(0, a) / problem.h;
-      }
-    }
     int first = 0, last = 0;
     NonzeroColumnRange(tangent.dphi, &first, &last);
-    out->dv.middleCols(first, last - first).noalias() -=
-        w->WJc_normal.transpose() * tangent.dphi.middleCols(first, last - first);
-    SolveCholesky(b.H, &out->dv);
-    // Transposed, contact by contact on the supports: ∂f_iᵀ = −(1/κ) (Σ_a ∂v_{support a}ᵀ (W_i
-    // Jc_i)_aᵀ + ∂φ_iᵀ (column 0 of W_i)ᵀ / h), with ∂v and ∂φ restricted to the first k_dual.
-    w->dv_t = out->dv.leftCols(k_dual).transpose();
-    w->dphi_t = tangent.dphi.leftCols(k_dual).transpose() / problem.h;
-    w->dlambda_t.resize(k_dual, R * n_c);
-    for (int i = 0; i < n_c; ++i) {
-      const int end = b.offset[static_cast<size_t>(i) + 1];
-      for (int c = 0; c < R; ++c) {
-        auto df_t = w->dlambda_t.col(R * i + c);
-        df_t = b.hess_u(c, R * i) * w->dphi_t.col(i);
-        for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
-          df_t += w->WA(c, a) * w->dv_t.col(b.support[static_cast<size_t>(a)]);
-        }
-      }
-    }
-    out->dlambda.noalias() = (-1.0 / w->kappa) * w->dlambda_t.transpose();
+    w->dphi_t = tangent.dphi.transpose();
+    // ∂vᵀ: H⁻¹ applied to the rows of κ ∂τᵀ − Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h.
+    w->dv_t = w->kappa * tangent.dtau.transpose();
+    // Blocks of 12 rows ending at `last`; rows below `first` that they take in are zero in ∂φ/∂p.
+    const int blocks = (last - first + 11) / 12;
+    int row = last - 12 * blocks >= 0 ? last - 12 * blocks : first;
+    for (; row + 12 <= last; row += 12) SubtractNormalRows<12>(problem.h, row, w);
+    for (; row + 4 <= last; row += 4) SubtractNormalRows<4>(problem.h, row, w);
+    for (; row < last; ++row) SubtractNormalRows<1>(problem.h, row, w);
+    SolveCholeskyTransposed(b.H, b.last, &w->dv_t);
+    out->dv = w->dv_t.transpose();
+    // ∂λ/∂p for the first k_dual parameters, P of them at a time (DualRows).
+    for (row = 0; row + 4 <= k_dual; row += 4) DualRows<D, 4>(problem, first, last, row, w, out);
+    for (; row < k_dual; ++row) DualRows<D, 1>(problem, first, last, row, w, out);
   } else {
+    out->dv = w->kappa * tangent.dtau;
     MultiplyBlockDiagonal<D>(b.hess_u, problem.Jc, &w->WJc);
     w->Z.resize(R * n_c, k);
     w->Y.resize(R * n_c, k_dual);
@@ -643,13 +760,15 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
       out->dv.col(c).noalias() -= tangent.dJc[c].transpose() * b.grad_u;
     }
     out->dv.noalias() -= w->WJc.transpose() * w->Z;
-    SolveCholesky(b.H, &out->dv);
+    w->dv_t = out->dv.transpose();
+    SolveCholeskyTransposed(b.H, b.last, &w->dv_t);
+    out->dv = w->dv_t.transpose();
     out->dlambda.noalias() = w->WJc * out->dv.leftCols(k_dual);
     MultiplyBlockDiagonal<D>(b.hess_u, w->Z.leftCols(k_dual), &w->Y);
     out->dlambda += w->Y;
     out->dlambda *= -1.0 / w->kappa;
+    for (int i = 0; i < n_c; ++i) out->dlambda.row(R * i) *= problem.mu(i);
   }
-  for (int i = 0; i < n_c; ++i) out->dlambda.row(R * i) *= problem.mu(i);
 }
 
 template <int D>

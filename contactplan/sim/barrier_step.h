@@ -10,13 +10,14 @@
 // icecream −log(u_in² − μ_i² ‖u_it‖²) + 2 log μ_i, pyramid −Σ_j log(u_in + μ_i d_ijᵀ u_it).
 // For d = 1 the two objectives differ by the constant 2 Σ log μ_i: same minimizer, same dual.
 //
-// Solver: damped Newton with dense Cholesky. Start: the best (in F) strictly feasible one of
-// v = 0, v = Q⁻¹τ and an optional guess of the caller's, else phase 1 (below). Each step solves
-// H Δv = −∇F and stops when the Newton decrement λ² = −∇Fᵀ Δv satisfies λ²/2 < tol (then
-// F(v) − F(v*) ≈ λ²/2). Backtracking keeps iterates strictly feasible and requires
-// F(v + t Δv) ≤ F(v) − α t λ²; in the quadratically convergent phase λ ≤ (1 − 2α)/4, where this
-// provably holds for the full step (F is self-concordant), the full step is taken on feasibility
-// alone, so that tol is not limited by rounding in F.
+// Solver: damped Newton with a Cholesky factorization in reversed variable order, restricted to
+// the Hessian's envelope (the object velocities, first in v, are eliminated last). Start: the best
+// (in F) strictly feasible one of v = 0, v = Q⁻¹τ and an optional guess of the caller's, else
+// phase 1 (below). Each step solves H Δv = −∇F and stops when the Newton decrement
+// λ² = −∇Fᵀ Δv satisfies λ²/2 < tol (then F(v) − F(v*) ≈ λ²/2). Backtracking keeps iterates
+// strictly feasible and requires F(v + t Δv) ≤ F(v) − α t λ²; in the quadratically convergent
+// phase λ ≤ (1 − 2α)/4, where this provably holds for the full step (F is self-concordant), the
+// full step is taken on feasibility alone, so that tol is not limited by rounding in F.
 //
 // κ continuation solves for κ_k = κ_0 2^k, κ_0 = 1, from the start, each stage warm-starting the
 // next, the last at κ itself: by default only when Newton stalls at κ (iteration cap or failed

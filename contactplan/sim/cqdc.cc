@@ -9,6 +9,47 @@
 
 namespace contactplan::sim {
 
+namespace {
+
+// Object o's rows of B and X (CqdcSimulator::ComputeDerivatives) in the object's fixed block sizes
+// (NQ × NV: 7 × 6 free, 3 × 3 planar), column by column:
+//   B_o = D_v,oo ∂v_o/∂u,   X_o = D_v,oo ∂v_o/∂δ   (zero without ∂v_o, i.e. frozen objects),
+// then X_o's v_o columns += D_q,oo E_oo.
+template <int NQ, int NV>
+void ObjectRows(const model::ObjectInfo& object, const Eigen::MatrixXd& D_q,
+                const Eigen::MatrixXd& D_v, const Eigen::MatrixXd& E, const Eigen::MatrixXd& dv,
+                bool with_dv, Eigen::MatrixXd* B, Eigen::MatrixXd* X) {
+  const int iq = object.q_index, iv = object.v_index;
+  const int nr = static_cast<int>(B->cols());
+  if (with_dv) {
+    const Eigen::Matrix<double, NQ, NV> D_v_oo = D_v.block<NQ, NV>(iq, iv);
+    for (int c = 0; c < nr; ++c) {
+      B->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv.col(c).segment<NV>(iv);
+    }
+    for (int c = 0; c < X->cols(); ++c) {
+      X->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv.col(nr + c).segment<NV>(iv);
+    }
+  } else {
+    B->middleRows<NQ>(iq).setZero();
+    X->middleRows<NQ>(iq).setZero();
+  }
+  X->block<NQ, NV>(iq, iv).noalias() += D_q.block<NQ, NQ>(iq, iq) * E.block<NQ, NV>(iq, iv);
+}
+
+// Object o's columns of A = X E⁺: A_o = Σ_t X_{v_o + t} E⁺(v_o + t, q_o …), NV columns of X each.
+template <int NQ, int NV>
+void ObjectColumns(const model::ObjectInfo& object, const Eigen::MatrixXd& X,
+                   const Eigen::MatrixXd& E_inv, Eigen::MatrixXd* A) {
+  const int iq = object.q_index, iv = object.v_index;
+  for (int c = 0; c < NQ; ++c) {
+    auto A_c = A->col(iq + c);
+    A_c = E_inv(iv, iq + c) * X.col(iv);
+    for (int t = 1; t < NV; ++t) A_c += E_inv(iv + t, iq + c) * X.col(iv + t);
+  }
+}
+
+}  // namespace
+
 const char* ToString(StepStatus status) {
   switch (status) {
     case StepStatus::kSolved:
@@ -79,10 +120,17 @@ void CqdcSimulator::FillContactRows(const contact::ContactSet& contacts,
       const Eigen::Vector3d& t1_reference = (*reference)[used_contacts_[k]].t1_W;
       t1 = (t1_reference - t1_reference.dot(c.n_W) * c.n_W).normalized();
     }
-    const auto J = c.J_c.middleCols(offset, num_decision_);
-    Jc.row(rows * k).noalias() = c.n_W.transpose() * J;
-    Jc.row(rows * k + 1).noalias() = t1.transpose() * J;
-    if (rows == 3) Jc.row(rows * k + 2).noalias() = c.n_W.cross(t1).transpose() * J;
+    // Column by column, [nᵀ; t1ᵀ; t2ᵀ] times the 3-vector J_c e_j (a fixed-size product).
+    Eigen::Matrix3d frame;
+    frame.row(0) = c.n_W.transpose();
+    frame.row(1) = t1.transpose();
+    frame.row(2) = c.n_W.cross(t1).transpose();
+    for (int j = 0; j < num_decision_; ++j) {
+      const Eigen::Vector3d rows_j = frame * c.J_c.col(offset + j);
+      Jc(rows * k, j) = rows_j(0);
+      Jc(rows * k + 1, j) = rows_j(1);
+      if (rows == 3) Jc(rows * k + 2, j) = rows_j(2);
+    }
   }
 }
 
@@ -252,7 +300,7 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   tangent_.dphi.leftCols(nr).setZero();
   for (int k = 0; k < nc; ++k) {
     const contact::Contact& c = contacts_[used_contacts_[k]];
-    tangent_.dphi.row(k).tail(nv).noalias() = c.n_W.transpose() * c.J_c;
+    for (int j = 0; j < nv; ++j) tangent_.dphi(k, nr + j) = c.n_W.dot(c.J_c.col(j));
   }
   tangent_.dJc.clear();
   if (options_.include_dJ_dq) {
@@ -308,26 +356,21 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   dq_ddelta_.bottomRightCorner(nr, nr).diagonal().array() += 1.0;
   model_->ConfigurationJacobian(q, E_);
   model_->ConfigurationJacobianInverse(q, E_inv_);
+  const bool with_dv = !frozen_objects_;
   for (const model::ObjectInfo& object : model_->objects()) {
-    const int iq = object.q_index, iv = object.v_index, nq_o = object.nq, nv_o = object.nv;
-    auto B_o = result_.B.middleRows(iq, nq_o);
-    auto X_o = dq_ddelta_.middleRows(iq, nq_o);
-    if (frozen_objects_) {
-      B_o.setZero();
-      X_o.setZero();
+    if (object.kind == model::ObjectKind::kFree) {
+      ObjectRows<7, 6>(object, D_q_, D_v_, E_, dv, with_dv, &result_.B, &dq_ddelta_);
     } else {
-      const auto D_v_oo = D_v_.block(iq, iv, nq_o, nv_o);
-      B_o.noalias() = D_v_oo * dv.block(iv, 0, nv_o, nr);
-      X_o.noalias() = D_v_oo * dv.block(iv, nr, nv_o, nv);
+      ObjectRows<3, 3>(object, D_q_, D_v_, E_, dv, with_dv, &result_.B, &dq_ddelta_);
     }
-    X_o.middleCols(iv, nv_o).noalias() +=
-        D_q_.block(iq, iq, nq_o, nq_o) * E_.block(iq, iv, nq_o, nv_o);
   }
   result_.A.rightCols(nr) = dq_ddelta_.rightCols(nr);
   for (const model::ObjectInfo& object : model_->objects()) {
-    result_.A.middleCols(object.q_index, object.nq).noalias() =
-        dq_ddelta_.middleCols(object.v_index, object.nv) *
-        E_inv_.block(object.v_index, object.q_index, object.nv, object.nq);
+    if (object.kind == model::ObjectKind::kFree) {
+      ObjectColumns<7, 6>(object, dq_ddelta_, E_inv_, &result_.A);
+    } else {
+      ObjectColumns<3, 3>(object, dq_ddelta_, E_inv_, &result_.A);
+    }
   }
   result_.dlambda_du = derivatives_.dlambda.leftCols(nr);
   result_.has_derivatives = true;

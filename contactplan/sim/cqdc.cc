@@ -90,6 +90,7 @@ CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
     throw io::InputError(model_->task().file, "sim.kappa", "expected a finite number > 0");
   }
   frozen_objects_ = options_.mass_scale == 0.0;
+  options_.exact.warm_start = options_.warm_start;
   const int nv = model_->nv(), nq = model_->nq(), nr = model_->nq_r();
   num_decision_ = frozen_objects_ ? nr : nv;
   M_.resize(nv, nv);

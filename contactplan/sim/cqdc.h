@@ -46,10 +46,11 @@ struct CqdcOptions {
   // Smoothed mode: the previous Step's v*, when that solve converged, is offered to the Newton
   // solver as a start candidate (SolveBarrierStep's v_guess; the start is the strictly feasible
   // candidate of lowest F). Consecutive steps of a rollout or of MPC are close, so this saves
-  // Newton steps. The step then depends on the previous call within the Newton tolerance (the
-  // same v* to O(λ), not bit for bit), so it is off by default; randomized smoothing always
-  // turns it off, so that its samples stay bit-identical for any thread count. Exact mode
-  // ignores it.
+  // Newton steps. Exact mode: the interior-point solver starts from the previous step's solution
+  // when the contact count is unchanged (it sets exact.warm_start). The step then depends on the
+  // previous call within the solver's tolerance (the same v* to O(λ) or the conic tolerances, not
+  // bit for bit), so it is off by default; randomized smoothing always turns it off, so that its
+  // samples stay bit-identical for any thread count.
   bool warm_start = false;
   BarrierOptions barrier;  // Smoothed mode: κ, cone form, Newton caps.
   ExactStepOptions exact;  // Exact mode: cone form, conic-solver options.
@@ -93,8 +94,11 @@ class CqdcSimulator {
   const StepResult& Step(const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& u, bool with_derivatives = false);
 
-  // Forgets the previous step's v* (CqdcOptions::warm_start): the next Step starts cold.
-  void ClearWarmStart() { has_warm_start_ = false; }
+  // Forgets the previous step's solution (CqdcOptions::warm_start): the next Step starts cold.
+  void ClearWarmStart() {
+    has_warm_start_ = false;
+    exact_solver_.ClearWarmStart();
+  }
 
   const contact::ContactSet& contacts() const { return contacts_; }  // Of the last step.
   const StepProblem& problem() const { return problem_; }            // Of the last step.

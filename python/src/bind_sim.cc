@@ -324,9 +324,11 @@ void BindOptions(py::module_& m) {
           },
           "Central-difference step for ∂J/∂q.")
       .def_readwrite("warm_start", &sim::CqdcOptions::warm_start,
-                     "Smoothed mode: start Newton from the previous step's v* when it is the\n"
-                     "best start (fewer Newton steps along a rollout; results then depend on\n"
-                     "the previous step within the Newton tolerance). Off by default.")
+                     "Start from the previous step's solution: smoothed mode offers its v* to\n"
+                     "Newton (used when it is the best start), exact mode starts the interior-\n"
+                     "point solver from it while the contact count is unchanged. Fewer iterations\n"
+                     "along a rollout; results then depend on the previous step within the\n"
+                     "solver's tolerance. Off by default.")
       .def("__repr__", [](const sim::CqdcOptions& o) {
         return "SimulatorOptions(mode='" + std::string(ToString(o.mode)) + "', cone='" +
                ToString(o.barrier.cone) +
@@ -495,8 +497,8 @@ void BindSim(py::module_& m) {
             s.simulator().ClearWarmStart();
           },
           "clear_warm_start()\n\n"
-          "Forgets the previous step's v* (SimulatorOptions.warm_start): the next step\n"
-          "starts cold.")
+          "Forgets the previous step's solution (SimulatorOptions.warm_start): the next\n"
+          "step starts cold.")
       .def("rollout", &Rollout, py::arg("q0"), py::arg("U"),
            "rollout(q0, U) -> RolloutResult\n\n"
            "q_{k+1} = f(q_k, u_k) for the rows u_k of U (T, nq_r) from q0 (nq,); stops at\n"

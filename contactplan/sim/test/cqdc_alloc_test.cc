@@ -1,6 +1,6 @@
 // A CQDC step allocates nothing on the heap after warm-up with the same contact count: the smoothed
-// step with A, B and ∂λ/∂u on the Allegro scene and the planar hand, cold and warm-started
-// (contactplan/testing/counting_allocator.h).
+// and the exact step with A, B and ∂λ/∂u on the Allegro scene and the planar hand, cold and
+// warm-started (contactplan/testing/counting_allocator.h).
 #include <gtest/gtest.h>
 
 #include <string>
@@ -15,12 +15,15 @@ namespace {
 // Scene, and whether each step is warm-started from the previous one (CqdcOptions::warm_start).
 class CqdcAllocation : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
-TEST_P(CqdcAllocation, WarmSmoothedStepWithDerivativesDoesNotAllocate) {
-  const std::string path = std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" +
-                           std::get<0>(GetParam()) + ".yaml";
-  const auto model = model::Model::Load(model::ParseTaskFile(path, {"sim.mode=smoothed"}));
+// Steps once with derivatives (warm-up), then counts the allocations of a step with A, B and ∂λ/∂u
+// and of one without, in sim mode `mode`.
+void ExpectWarmStepsDoNotAllocate(const std::string& scene, bool warm_start,
+                                  const std::string& mode) {
+  const std::string path =
+      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + scene + ".yaml";
+  const auto model = model::Model::Load(model::ParseTaskFile(path, {"sim.mode=" + mode}));
   CqdcOptions options = CqdcOptions::FromTask(model->task());
-  options.warm_start = std::get<1>(GetParam());
+  options.warm_start = warm_start;
   CqdcSimulator simulator(model, options);
   const Eigen::VectorXd q = model->q_start();
   Eigen::VectorXd u = model->u_start();
@@ -38,6 +41,14 @@ TEST_P(CqdcAllocation, WarmSmoothedStepWithDerivativesDoesNotAllocate) {
   EXPECT_TRUE(has_derivatives);
   EXPECT_EQ(allocations, 0);
   EXPECT_EQ(contactplan::testing::CountAllocations([&] { simulator.Step(q, u, false); }), 0);
+}
+
+TEST_P(CqdcAllocation, WarmSmoothedStepWithDerivativesDoesNotAllocate) {
+  ExpectWarmStepsDoNotAllocate(std::get<0>(GetParam()), std::get<1>(GetParam()), "smoothed");
+}
+
+TEST_P(CqdcAllocation, WarmExactStepWithDerivativesDoesNotAllocate) {
+  ExpectWarmStepsDoNotAllocate(std::get<0>(GetParam()), std::get<1>(GetParam()), "exact");
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, CqdcAllocation,

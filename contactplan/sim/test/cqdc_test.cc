@@ -321,6 +321,43 @@ TEST_P(CqdcWarmStart, WarmStartedStepsMatchColdStepsAndNearbyOnesTakeFewerNewton
   EXPECT_EQ(warm.Step(q, u).iterations, cold.Step(q, u).iterations);
 }
 
+// Exact mode: the interior-point solver started from the previous step's solution gives the cold
+// step (both at tight conic tolerances) along a rollout, in fewer iterations; ClearWarmStart
+// starts cold again. At a gap g the conic solution fixes v* only to about √(g / λ_min(Q)), and the
+// free ball's block of Q is the small ε M_o (REFERENCES.md §1): 5e-4 relative on the Allegro
+// scene, where warm and cold differ by up to 7e-5 (1e-5 would do for the planar scenes).
+TEST_P(CqdcWarmStart, ExactWarmStartedStepsMatchColdStepsInFewerIterations) {
+  const auto model = LoadTask(GetParam(), {"sim.mode=exact"});
+  CqdcOptions cold_options = CqdcOptions::FromTask(model->task());
+  cold_options.exact.conic.tol_gap_abs = cold_options.exact.conic.tol_gap_rel = 1e-11;
+  cold_options.exact.conic.tol_feas = 1e-11;
+  CqdcOptions warm_options = cold_options;
+  warm_options.warm_start = true;
+  CqdcSimulator cold(model, cold_options);
+  CqdcSimulator warm(model, warm_options);
+  Eigen::VectorXd q = model->q_start();
+  int cold_iterations = 0, warm_iterations = 0;
+  for (int t = 0; t < 8; ++t) {
+    const Eigen::VectorXd u = PressingCommand(*model, 0.002 * (t + 1));
+    const StepResult cold_step = cold.Step(q, u);
+    const StepResult warm_step = warm.Step(q, u);
+    ASSERT_EQ(cold_step.status, StepStatus::kSolved) << "rollout step " << t;
+    ASSERT_EQ(warm_step.status, StepStatus::kSolved) << "rollout step " << t;
+    EXPECT_LT(RelativeError(warm_step.q_next - q, cold_step.q_next - q), 5e-4)
+        << "rollout step " << t;
+    EXPECT_LT(RelativeError(warm_step.lambda, cold_step.lambda), 5e-4) << "rollout step " << t;
+    if (t > 0) {
+      cold_iterations += cold_step.iterations;
+      warm_iterations += warm_step.iterations;
+    }
+    q = cold_step.q_next;
+  }
+  EXPECT_LT(warm_iterations, cold_iterations);
+  const Eigen::VectorXd u = PressingCommand(*model, 0.02);
+  warm.ClearWarmStart();
+  EXPECT_EQ(warm.Step(q, u).iterations, cold.Step(q, u).iterations);
+}
+
 INSTANTIATE_TEST_SUITE_P(Scenes, CqdcWarmStart,
                          ::testing::Values("planar_hand_ball", "allegro_hand_ball",
                                            "planar_pusher_box"));

@@ -366,7 +366,9 @@ std::string Model::CoordinateName(int i) const {
 Data::Data(std::shared_ptr<const Model> model) : model_(std::move(model)) {
   d_ = mj_makeData(model_->mj());
   if (d_ == nullptr) throw std::runtime_error("MuJoCo could not allocate mjData");
-  dense_M_.resize(static_cast<size_t>(model_->mj()->nv) * model_->mj()->nv);
+  const std::vector<int>& dof = model_->v_to_dof();
+  dof_to_v_.assign(static_cast<size_t>(model_->mj()->nv), model_->nv());
+  for (int i = 0; i < model_->nv(); ++i) dof_to_v_[static_cast<size_t>(dof[i])] = i;
   SetConfiguration(model_->q_start());
 }
 
@@ -384,11 +386,19 @@ void Data::SetConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q) {
 
 void Data::MassMatrix(Eigen::Ref<Eigen::MatrixXd> M) const {
   const mjModel* m = model_->mj();
-  mj_fullM(m, dense_M_.data(), d_->qM);
   const std::vector<int>& dof = model_->v_to_dof();
-  const int n = model_->nv();
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) M(i, j) = dense_M_[static_cast<size_t>(dof[i]) * m->nv + dof[j]];
+  const int n = static_cast<int>(M.rows());
+  M.setZero();
+  // MuJoCo's sparse qM holds, from dof_Madr[i] on, M(i, i) and then M(i, j) for the ancestors
+  // j = parent(i), parent(parent(i)), … of dof i; every other entry of M is zero.
+  for (int a = 0; a < n; ++a) {
+    int address = m->dof_Madr[dof[a]];
+    for (int j = dof[a]; j >= 0; j = m->dof_parentid[j], ++address) {
+      const int b = dof_to_v_[static_cast<size_t>(j)];
+      if (b >= n) continue;
+      M(a, b) = d_->qM[address];
+      M(b, a) = d_->qM[address];
+    }
   }
 }
 

@@ -142,7 +142,8 @@ class Data {
 
   // Runs MuJoCo's position stage at q: mj_kinematics, mj_comPos, mj_crb (composite inertia for M).
   void SetConfiguration(const Eigen::Ref<const Eigen::VectorXd>& q);
-  // Mass matrix at the last configuration, in contactplan's v ordering (nv×nv).
+  // Leading n × n block of the mass matrix at the last configuration, in contactplan's v ordering
+  // (n = M.rows() = M.cols() ≤ nv; nv for the whole matrix).
   void MassMatrix(Eigen::Ref<Eigen::MatrixXd> M) const;
 
   const Model& model() const { return *model_; }
@@ -153,7 +154,7 @@ class Data {
  private:
   std::shared_ptr<const Model> model_;
   mjData* d_ = nullptr;
-  mutable std::vector<double> dense_M_;  // nv_mj × nv_mj scratch for mj_fullM.
+  std::vector<int> dof_to_v_;  // MuJoCo dof → contactplan v index (nv when it has none).
 };
 
 }  // namespace contactplan::model

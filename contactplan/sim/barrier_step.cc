@@ -663,34 +663,44 @@ void NonzeroColumnRange(const Eigen::MatrixXd& X, int* first, int* last) {
   while (*last > *first && (X.col(*last - 1).array() == 0.0).all()) --*last;
 }
 
+// The rows [*first, *last) of X outside of which X is zero (an empty range if X is zero).
+void NonzeroRowRange(const Eigen::MatrixXd& X, int* first, int* last) {
+  const int k = static_cast<int>(X.rows());
+  *first = 0;
+  while (*first < k && (X.row(*first).array() == 0.0).all()) ++*first;
+  *last = k;
+  while (*last > *first && (X.row(*last - 1).array() == 0.0).all()) --*last;
+}
+
 // Rows [row, row + P) of the transposed right-hand sides w->dv_t −= Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h,
-// on the supports (w->WA) and from the transposed ∂φ/∂p in w->dphi_t.
+// on the supports (w->WA) and from the transposed ∂φ/∂p, dphi_t.
 template <int P>
-void SubtractNormalRows(double h, int row, BarrierWorkspace::Buffers* w) {
+void SubtractNormalRows(double h, int row, const Eigen::MatrixXd& dphi_t,
+                        BarrierWorkspace::Buffers* w) {
   const NewtonBuffers& b = w->main;
   for (size_t i = 0; i + 1 < b.offset.size(); ++i) {
     const Eigen::Matrix<double, P, 1> dphi_i =
-        w->dphi_t.template block<P, 1>(row, static_cast<Eigen::Index>(i)) / h;
+        dphi_t.template block<P, 1>(row, static_cast<Eigen::Index>(i)) / h;
     for (int a = b.offset[i]; a < b.offset[i + 1]; ++a) {
       w->dv_t.template block<P, 1>(row, b.support[static_cast<size_t>(a)]) -= w->WA(0, a) * dphi_i;
     }
   }
 }
 
-// Columns [row, row + P) of ∂λ/∂p, from the transposed ∂v/∂p in w->dv_t and ∂φ/∂p in w->dphi_t
+// Columns [row, row + P) of ∂λ/∂p, from the transposed ∂v/∂p in w->dv_t and ∂φ/∂p in dphi_t
 // (zero outside the parameters [first, last)), per contact i in P × (1 + D) registers:
 //   ∂f_iᵀ = −(1/κ) (Σ_a ∂v_{support a}ᵀ (W_i Jc_i)_aᵀ + ∂φ_iᵀ (column 0 of W_i)ᵀ / h),
 // and ∂λ_i = diag(μ_i, 1, …) ∂f_i.
 template <int D, int P>
-void DualRows(const StepProblem& problem, int first, int last, int row,
-              const BarrierWorkspace::Buffers* w, StepDerivatives* out) {
+void DualRows(const StepProblem& problem, const Eigen::MatrixXd& dphi_t, int first, int last,
+              int row, const BarrierWorkspace::Buffers* w, StepDerivatives* out) {
   constexpr int R = 1 + D;
   const NewtonBuffers& b = w->main;
   const bool has_dphi = row < last && row + P > first;
   for (int i = 0; i < problem.num_contacts(); ++i) {
     Eigen::Matrix<double, P, R> df_t;
     if (has_dphi) {
-      df_t.noalias() = w->dphi_t.template block<P, 1>(row, i) *
+      df_t.noalias() = dphi_t.template block<P, 1>(row, i) *
                        (b.hess_u.template block<R, 1>(0, R * i).transpose() / problem.h);
     } else {
       df_t.setZero();
@@ -704,6 +714,41 @@ void DualRows(const StepProblem& problem, int first, int last, int row,
     scale(0) *= problem.mu(i);
     out->dlambda.template block<R, P>(R * i, row).noalias() = scale.asDiagonal() * df_t.transpose();
   }
+}
+
+// ∂v/∂p and the first k_dual columns of ∂λ/∂p without ∂Jc/∂p, from w->dv_t = κ (∂τ/∂p)ᵀ and the
+// transposed ∂φ/∂p (zero outside the rows [first, last)). Z = [∂φ/∂p / h; 0] has only normal rows:
+// Jcᵀ W Z = (W Jc)_nᵀ ∂φ/∂p / h, and W_i Z_i = (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i is formed
+// on Jc_i's support (WA, as A_support), and everything is transposed (one column per velocity or
+// contact row, one row per parameter), so that the supports select columns.
+template <int D>
+void DifferentiateTransposed(const StepProblem& problem, const Eigen::MatrixXd& dphi_t, int first,
+                             int last, int k_dual, BarrierWorkspace::Buffers* w,
+                             StepDerivatives* out) {
+  constexpr int R = 1 + D;
+  const int n_c = problem.num_contacts();
+  const NewtonBuffers& b = w->main;
+  for (int i = 0; i < n_c; ++i) {
+    const typename ContactBarrier<D>::Mat W_i = b.hess_u.template middleCols<R>(R * i);
+    const int end = b.offset[static_cast<size_t>(i) + 1];
+    for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
+      w->WA.template block<R, 1>(0, a).noalias() = W_i * b.A_support.template block<R, 1>(0, a);
+    }
+  }
+  // ∂vᵀ: H⁻¹ applied to the rows of κ ∂τᵀ − Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h. Blocks of 12 rows ending
+  // at `last`; rows below `first` that they take in are zero in ∂φ/∂p.
+  const int blocks = (last - first + 11) / 12;
+  int row = last - 12 * blocks >= 0 ? last - 12 * blocks : first;
+  for (; row + 12 <= last; row += 12) SubtractNormalRows<12>(problem.h, row, dphi_t, w);
+  for (; row + 4 <= last; row += 4) SubtractNormalRows<4>(problem.h, row, dphi_t, w);
+  for (; row < last; ++row) SubtractNormalRows<1>(problem.h, row, dphi_t, w);
+  SolveCholeskyTransposed(b.H, b.last, &w->dv_t);
+  out->dv = w->dv_t.transpose();
+  // ∂λ/∂p for the first k_dual parameters, P of them at a time (DualRows).
+  for (row = 0; row + 4 <= k_dual; row += 4) {
+    DualRows<D, 4>(problem, dphi_t, first, last, row, w, out);
+  }
+  for (; row < k_dual; ++row) DualRows<D, 1>(problem, dphi_t, first, last, row, w, out);
 }
 
 // The first k_dual columns of ∂λ/∂p (k_dual ≤ k).
@@ -721,33 +766,11 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
   // part of ∂u/∂p, W = blockdiag(W_i) symmetric. Then ∂f/∂p = −(1/κ) W ∂u/∂p
   // = −(1/κ) (W Jc ∂v/∂p + W Z), and ∂λ/∂p scales the normal rows by μ.
   if (tangent.dJc.empty()) {
-    // Without ∂Jc/∂p, Z has only normal rows: Jcᵀ W Z = (W Jc)_nᵀ ∂φ/∂p / h, and W_i Z_i =
-    // (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i is formed on Jc_i's support (WA, as A_support), and
-    // everything is transposed (one column per velocity or contact row, one row per parameter),
-    // so that the supports select columns. ∂φ/∂p enters on its nonzero columns [first, last) only.
-    for (int i = 0; i < n_c; ++i) {
-      const typename ContactBarrier<D>::Mat W_i = b.hess_u.template middleCols<R>(R * i);
-      const int end = b.offset[static_cast<size_t>(i) + 1];
-      for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
-        w->WA.template block<R, 1>(0, a).noalias() = W_i * b.A_support.template block<R, 1>(0, a);
-      }
-    }
     int first = 0, last = 0;
     NonzeroColumnRange(tangent.dphi, &first, &last);
     w->dphi_t = tangent.dphi.transpose();
-    // ∂vᵀ: H⁻¹ applied to the rows of κ ∂τᵀ − Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h.
     w->dv_t = w->kappa * tangent.dtau.transpose();
-    // Blocks of 12 rows ending at `last`; rows below `first` that they take in are zero in ∂φ/∂p.
-    const int blocks = (last - first + 11) / 12;
-    int row = last - 12 * blocks >= 0 ? last - 12 * blocks : first;
-    for (; row + 12 <= last; row += 12) SubtractNormalRows<12>(problem.h, row, w);
-    for (; row + 4 <= last; row += 4) SubtractNormalRows<4>(problem.h, row, w);
-    for (; row < last; ++row) SubtractNormalRows<1>(problem.h, row, w);
-    SolveCholeskyTransposed(b.H, b.last, &w->dv_t);
-    out->dv = w->dv_t.transpose();
-    // ∂λ/∂p for the first k_dual parameters, P of them at a time (DualRows).
-    for (row = 0; row + 4 <= k_dual; row += 4) DualRows<D, 4>(problem, first, last, row, w, out);
-    for (; row < k_dual; ++row) DualRows<D, 1>(problem, first, last, row, w, out);
+    DifferentiateTransposed<D>(problem, w->dphi_t, first, last, k_dual, w, out);
   } else {
     out->dv = w->kappa * tangent.dtau;
     MultiplyBlockDiagonal<D>(b.hess_u, problem.Jc, &w->WJc);
@@ -843,6 +866,33 @@ void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tange
   }
 }
 
+void ValidateTangent(const StepProblem& problem, const StepProblemTangentTransposed& tangent) {
+  const auto k = tangent.dtau_t.rows();
+  Require(tangent.dtau_t.cols() == problem.num_velocities() && AllFinite(tangent.dtau_t), "dtau_t",
+          [&] {
+            return "a finite matrix with " + std::to_string(problem.num_velocities()) + " columns";
+          });
+  Require(tangent.dphi_t.cols() == problem.num_contacts() && tangent.dphi_t.rows() == k &&
+              AllFinite(tangent.dphi_t),
+          "dphi_t", [&] {
+            return "a finite " + std::to_string(k) + "x" + std::to_string(problem.num_contacts()) +
+                   " matrix (one row per parameter, as dtau_t)";
+          });
+}
+
+// The number of dual parameters k_dual for `num_dual_parameters` of k (throws unless ≤ k), and
+// whether the workspace holds a converged solve of a problem shaped like `problem`.
+int DualParameters(int num_dual_parameters, int k) {
+  Require(num_dual_parameters <= k, "num_dual_parameters", [&] {
+    return "at most the tangent's " + std::to_string(k) + " parameters (negative: all)";
+  });
+  return num_dual_parameters < 0 ? k : num_dual_parameters;
+}
+bool HoldsSolution(const StepProblem& problem, const BarrierWorkspace::Buffers& w) {
+  return w.converged && w.num_velocities == problem.num_velocities() &&
+         w.num_contacts == problem.num_contacts() && w.tangent_dim == problem.tangent_dim;
+}
+
 }  // namespace
 
 const char* ToString(BarrierStatus status) {
@@ -893,19 +943,36 @@ bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblem
                                    int num_dual_parameters) {
   ValidateTangent(problem, tangent);
   const int k = static_cast<int>(tangent.dtau.cols());
-  Require(num_dual_parameters <= k, "num_dual_parameters", [&] {
-    return "at most the tangent's " + std::to_string(k) + " parameters (negative: all)";
-  });
-  const int k_dual = num_dual_parameters < 0 ? k : num_dual_parameters;
+  const int k_dual = DualParameters(num_dual_parameters, k);
   BarrierWorkspace::Buffers& w = workspace->buffers();
-  if (!w.converged || w.num_velocities != problem.num_velocities() ||
-      w.num_contacts != problem.num_contacts() || w.tangent_dim != problem.tangent_dim) {
-    return false;
-  }
+  if (!HoldsSolution(problem, w)) return false;
   if (problem.tangent_dim == 1) {
     Differentiate<1>(problem, tangent, k_dual, &w, derivatives);
   } else {
     Differentiate<2>(problem, tangent, k_dual, &w, derivatives);
+  }
+  return true;
+}
+
+bool ComputeBarrierStepDerivatives(const StepProblem& problem,
+                                   const StepProblemTangentTransposed& tangent,
+                                   BarrierWorkspace* workspace, StepDerivatives* derivatives,
+                                   int num_dual_parameters) {
+  ValidateTangent(problem, tangent);
+  const int k = static_cast<int>(tangent.dtau_t.rows());
+  const int k_dual = DualParameters(num_dual_parameters, k);
+  BarrierWorkspace::Buffers& w = workspace->buffers();
+  if (!HoldsSolution(problem, w)) return false;
+  const int r = problem.rows_per_contact();
+  derivatives->dv.resize(problem.num_velocities(), k);
+  derivatives->dlambda.resize(r * problem.num_contacts(), k_dual);
+  int first = 0, last = 0;
+  NonzeroRowRange(tangent.dphi_t, &first, &last);
+  w.dv_t = w.kappa * tangent.dtau_t;
+  if (problem.tangent_dim == 1) {
+    DifferentiateTransposed<1>(problem, tangent.dphi_t, first, last, k_dual, &w, derivatives);
+  } else {
+    DifferentiateTransposed<2>(problem, tangent.dphi_t, first, last, k_dual, &w, derivatives);
   }
   return true;
 }

@@ -161,6 +161,18 @@ bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblem
                                    BarrierWorkspace* workspace, StepDerivatives* derivatives,
                                    int num_dual_parameters = -1);
 
+// ∂τ/∂p and ∂φ/∂p transposed, without ∂Jc/∂p (one row per parameter).
+struct StepProblemTangentTransposed {
+  Eigen::MatrixXd dtau_t;  // k × n_v: (∂τ/∂p)ᵀ.
+  Eigen::MatrixXd dphi_t;  // k × n_c: (∂φ/∂p)ᵀ.
+};
+
+// As above for the tangent {dtau_tᵀ, dphi_tᵀ, no ∂Jc/∂p}, without transposing it.
+bool ComputeBarrierStepDerivatives(const StepProblem& problem,
+                                   const StepProblemTangentTransposed& tangent,
+                                   BarrierWorkspace* workspace, StepDerivatives* derivatives,
+                                   int num_dual_parameters = -1);
+
 // F(v) as defined above (+∞ if v is not strictly feasible, then gradient and Hessian are
 // untouched); fills ∇F and ∇²F when non-null. Validates like SolveBarrierStep. For tests and
 // diagnostics: allocates.

@@ -23,11 +23,14 @@ void ObjectRows(const model::ObjectInfo& object, const Eigen::MatrixXd& D_q,
   const int nr = static_cast<int>(B->cols());
   if (with_dv) {
     const Eigen::Matrix<double, NQ, NV> D_v_oo = D_v.block<NQ, NV>(iq, iv);
+    // Each column through a fixed-size copy, so that the NQ × NV product is inlined.
     for (int c = 0; c < nr; ++c) {
-      B->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv.col(c).segment<NV>(iv);
+      const Eigen::Matrix<double, NV, 1> dv_c = dv.col(c).segment<NV>(iv);
+      B->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv_c;
     }
     for (int c = 0; c < X->cols(); ++c) {
-      X->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv.col(nr + c).segment<NV>(iv);
+      const Eigen::Matrix<double, NV, 1> dv_c = dv.col(nr + c).segment<NV>(iv);
+      X->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv_c;
     }
   } else {
     B->middleRows<NQ>(iq).setZero();
@@ -100,6 +103,9 @@ CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
   E_inv_.resize(nv, nq);
   dq_ddelta_.resize(nq, nv);
   problem_.h = model_->task().sim.h;
+  // ∂τ/∂(u, δ) (ComputeDerivatives) is zero outside the entries that each step overwrites.
+  tangent_.dtau.setZero(num_decision_, nr + nv);
+  tangent_t_.dtau_t.setZero(nr + nv, num_decision_);
   jacp_.resize(3 * static_cast<size_t>(model_->mj()->nv));
   problem_.tangent_dim = query_->planar() ? 1 : 2;
 }
@@ -140,7 +146,7 @@ void CqdcSimulator::BuildProblem(const Eigen::Ref<const Eigen::VectorXd>& q) {
   const int nv_o = model_->nv_o(), nr = model_->nq_r();
   const double h = problem_.h;
   data_.SetConfiguration(q);
-  data_.MassMatrix(M_);
+  if (!frozen_objects_) data_.MassMatrix(M_.topLeftCorner(nv_o, nv_o));
 
   problem_.Q.setZero(num_decision_, num_decision_);
   problem_.tau.resize(num_decision_);
@@ -292,7 +298,26 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   // command clamped at its limit); columns n_r … n_r + n_v − 1 are δ (q ⊕ δ), with ∂τ/∂δ = −h K_r
   // on the robot block and ∂φ/∂δ = nᵀ J_c.
   const int k_total = nr + nv;
-  tangent_.dtau.setZero(num_decision_, k_total);
+  if (options_.mode == model::StepMode::kSmoothed && !options_.include_dJ_dq) {
+    // The same tangent transposed (row c: (∂τ/∂p_c)ᵀ, (∂φ/∂p_c)ᵀ) and without ∂Jc/∂δ, which the
+    // barrier step's derivatives take as it is.
+    for (int i = 0; i < nr; ++i) {
+      tangent_t_.dtau_t(i, r0 + i) = clamped_[i] ? 0.0 : h * K[i];
+      tangent_t_.dtau_t(nv + i, r0 + i) = -h * K[i];
+    }
+    tangent_t_.dphi_t.resize(k_total, nc);
+    for (int k = 0; k < nc; ++k) {
+      const contact::Contact& c = contacts_[used_contacts_[k]];
+      tangent_t_.dphi_t.col(k).head(nr).setZero();
+      for (int j = 0; j < nv; ++j) tangent_t_.dphi_t(nr + j, k) = c.n_W.dot(c.J_c.col(j));
+    }
+    if (!ComputeBarrierStepDerivatives(problem_, tangent_t_, &barrier_workspace_, &derivatives_,
+                                       nr)) {
+      return;
+    }
+    AssembleDerivatives(q);
+    return;
+  }
   for (int i = 0; i < nr; ++i) {
     tangent_.dtau(r0 + i, i) = clamped_[i] ? 0.0 : h * K[i];
     tangent_.dtau(r0 + i, nv + i) = -h * K[i];  // Column n_r + (n_v − n_r + i): δ of joint i.
@@ -343,7 +368,12 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
     data_.SetConfiguration(q);
   }
   if (!Differentiate(tangent_, &derivatives_)) return;
+  AssembleDerivatives(q);
+}
 
+void CqdcSimulator::AssembleDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q) {
+  const int nq = model_->nq(), nv = model_->nv(), nr = model_->nq_r();
+  const double h = problem_.h;
   // D_q, D_v, E and E⁺ are block diagonal: one block per object (its q rows, its q or v columns)
   // and, on the robot, D_q = E = E⁺ = I and D_v = h I. With ∂v/∂(u, δ) (zero object rows when
   // the objects are frozen), per row block

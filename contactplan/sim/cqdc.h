@@ -113,6 +113,8 @@ class CqdcSimulator {
   // Solves problem_; fills result_.v, lambda, status. Returns whether derivatives are available.
   bool Solve();
   void ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q);
+  // result_.A, B and dlambda_du from ∂v/∂(u, δ) and ∂λ/∂u in derivatives_ (D_q_, D_v_ filled).
+  void AssembleDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q);
   // The contact-frame Jacobian rows [nᵀ; t1ᵀ; t2ᵀ] J_c of contacts[indices[k]] (zero rows where
   // indices[k] < 0), n_c (1 + d) × decision variables. With `reference`, t1 is the reference
   // contact's (reference[used_contacts_[k]]) projected onto the plane normal to n, t2 = n × t1.
@@ -142,6 +144,8 @@ class CqdcSimulator {
   // Derivative scratch.
   Eigen::MatrixXd M_, D_q_, D_v_, E_, E_inv_, dq_ddelta_;
   StepProblemTangent tangent_;  // Columns: u (n_r), then δ (n_v).
+  // The same tangent transposed (rows: u, then δ), for the smoothed step without ∂Jc/∂q.
+  StepProblemTangentTransposed tangent_t_;
   StepDerivatives derivatives_;
 };
 

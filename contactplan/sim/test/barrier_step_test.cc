@@ -318,6 +318,34 @@ TEST_P(RandomProblemTest, DualDerivativesOfLeadingParametersAreThoseColumnsOfThe
                io::InputError);
 }
 
+// The transposed tangent (∂τ/∂pᵀ, ∂φ/∂pᵀ) gives the same derivatives as the tangent without
+// ∂Jc/∂p, to the bit (the same arithmetic on the same transposed data), and is validated alike.
+TEST_P(RandomProblemTest, TransposedTangentGivesTheSameDerivatives) {
+  const StepProblem p = MakeProblem();
+  BarrierWorkspace workspace;
+  SolveOrDie(p, AccurateOptions(GetParam().cone), &workspace);
+  StepProblemTangent tangent = MakeTangent(p, GetParam().seed + 3000);
+  tangent.dJc.clear();
+  tangent.dphi.leftCols(1).setZero();  // A leading parameter that moves no contact.
+  StepProblemTangentTransposed transposed{tangent.dtau.transpose(), tangent.dphi.transpose()};
+  const int k = static_cast<int>(tangent.dtau.cols());
+  for (const int k_dual : {0, 1, k}) {
+    StepDerivatives plain, from_transposed;
+    ASSERT_TRUE(ComputeBarrierStepDerivatives(p, tangent, &workspace, &plain, k_dual));
+    ASSERT_TRUE(ComputeBarrierStepDerivatives(p, transposed, &workspace, &from_transposed, k_dual));
+    EXPECT_EQ(from_transposed.dv, plain.dv) << k_dual << " dual columns";
+    EXPECT_EQ(from_transposed.dlambda, plain.dlambda) << k_dual << " dual columns";
+  }
+  StepDerivatives rejected;
+  EXPECT_THROW(ComputeBarrierStepDerivatives(p, transposed, &workspace, &rejected, k + 1),
+               io::InputError);
+  transposed.dphi_t(0, 0) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(ComputeBarrierStepDerivatives(p, transposed, &workspace, &rejected), io::InputError);
+  transposed.dphi_t.resize(k, p.num_contacts() + 1);
+  transposed.dphi_t.setZero();
+  EXPECT_THROW(ComputeBarrierStepDerivatives(p, transposed, &workspace, &rejected), io::InputError);
+}
+
 INSTANTIATE_TEST_SUITE_P(Cases, RandomProblemTest,
                          testing::Values(ProblemCase{5, 1, 1, ConeModel::kIcecream, 1},
                                          ProblemCase{6, 5, 1, ConeModel::kIcecream, 2},

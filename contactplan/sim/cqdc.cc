@@ -53,6 +53,13 @@ void ObjectColumns(const model::ObjectInfo& object, const Eigen::MatrixXd& X,
 
 }  // namespace
 
+void CqdcSimulator::set_kappa(double kappa) {
+  if (!(kappa > 0.0) || !std::isfinite(kappa)) {
+    throw io::InputError("", "kappa", "a finite barrier weight > 0");
+  }
+  options_.barrier.kappa = kappa;
+}
+
 const char* ToString(StepStatus status) {
   switch (status) {
     case StepStatus::kSolved:

@@ -94,6 +94,9 @@ class CqdcSimulator {
   const StepResult& Step(const Eigen::Ref<const Eigen::VectorXd>& q,
                          const Eigen::Ref<const Eigen::VectorXd>& u, bool with_derivatives = false);
 
+  // The barrier weight κ of later smoothed steps (CqdcOptions::barrier.kappa), e.g. along a κ
+  // annealing schedule; throws io::InputError unless finite and > 0.
+  void set_kappa(double kappa);
   // Forgets the previous step's solution (CqdcOptions::warm_start): the next Step starts cold.
   void ClearWarmStart() {
     has_warm_start_ = false;

@@ -92,15 +92,14 @@ LocalModelBuilder::LocalModelBuilder(std::shared_ptr<const model::Model> model,
 }
 
 sim::CqdcSimulator* LocalModelBuilder::SmoothedSimulator(double kappa) {
-  auto it = smoothed_.find(kappa);
-  if (it == smoothed_.end()) {
+  if (!smoothed_) {
     sim::CqdcOptions options = sim::CqdcOptions::FromTask(model_->task());
     options.mode = model::StepMode::kSmoothed;
     options.barrier.kappa = kappa;
-    it = smoothed_.emplace(kappa, std::make_unique<sim::CqdcSimulator>(model_, query_, options))
-             .first;
+    smoothed_ = std::make_unique<sim::CqdcSimulator>(model_, query_, options);
   }
-  return it->second.get();
+  smoothed_->set_kappa(kappa);
+  return smoothed_.get();
 }
 
 LocalModel LocalModelBuilder::Build(const Eigen::VectorXd& q_bar, const Eigen::VectorXd& u_bar,

@@ -24,7 +24,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <map>
 #include <memory>
 #include <string>
 
@@ -76,8 +75,9 @@ struct LocalModelOptions {
   sim::RandomizedOptions randomized;  // kRandomized: samples, σ, seed, threads.
 };
 
-// Builds local models on a task's Model. Keeps one smoothed simulator per κ asked for (κ annealing
-// asks for a handful), one exact simulator and one randomized smoother; not thread-safe.
+// Builds local models on a task's Model. Keeps one smoothed simulator (its κ set per Build, so
+// that κ annealing constructs nothing), one exact simulator and one randomized smoother; not
+// thread-safe.
 class LocalModelBuilder {
  public:
   // The simulators take the task's sim section (sim::CqdcOptions::FromTask) with the mode and κ
@@ -95,7 +95,7 @@ class LocalModelBuilder {
   std::shared_ptr<const model::Model> model_;
   std::shared_ptr<const contact::ContactQuery> query_;
   LocalModelOptions options_;
-  std::map<double, std::unique_ptr<sim::CqdcSimulator>> smoothed_;
+  std::unique_ptr<sim::CqdcSimulator> smoothed_;
   std::unique_ptr<sim::CqdcSimulator> exact_;
   std::unique_ptr<sim::RandomizedSmoother> randomized_;
 };

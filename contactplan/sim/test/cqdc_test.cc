@@ -252,6 +252,30 @@ TEST(CqdcInput, WrongLengthsAndNonFiniteValuesAreInputErrors) {
   CqdcOptions options = CqdcOptions::FromTask(model->task());
   options.barrier.kappa = 0.0;
   EXPECT_THROW(CqdcSimulator(model, options), io::InputError);
+  EXPECT_THROW(simulator.set_kappa(-1.0), io::InputError);
+  EXPECT_THROW(simulator.set_kappa(std::nan("")), io::InputError);
+}
+
+// set_kappa gives the step of a simulator built with that κ, bit for bit, in both directions of
+// an annealing schedule.
+TEST(CqdcKappa, SetKappaMatchesASimulatorBuiltWithIt) {
+  const auto model = LoadTask("allegro_hand_ball", {"sim.mode=smoothed"});
+  const Eigen::VectorXd q = model->q_start();
+  const Eigen::VectorXd u = PressingCommand(*model, 0.02);
+  CqdcSimulator annealed(model, CqdcOptions::FromTask(model->task()));
+  for (double kappa : {200.0, 1500.0, 6000.0, 300.0}) {
+    CqdcOptions options = CqdcOptions::FromTask(model->task());
+    options.barrier.kappa = kappa;
+    CqdcSimulator fresh(model, options);
+    annealed.set_kappa(kappa);
+    const StepResult a = annealed.Step(q, u, true);
+    const StepResult b = fresh.Step(q, u, true);
+    ASSERT_EQ(a.status, StepStatus::kSolved) << "kappa " << kappa;
+    EXPECT_EQ(a.q_next, b.q_next) << "kappa " << kappa;
+    EXPECT_EQ(a.lambda, b.lambda) << "kappa " << kappa;
+    EXPECT_EQ(a.B, b.B) << "kappa " << kappa;
+    EXPECT_EQ(a.dlambda_du, b.dlambda_du) << "kappa " << kappa;
+  }
 }
 
 // A capped Newton solve reports its status instead of returning a silent wrong step.

@@ -97,7 +97,7 @@ const ExactStepResult& ExactStepSolver::Solve(const StepProblem& problem,
   }
   const opt::SolveResult& solved =
       options.warm_start && has_warm_start_ ? solver_.Solve(x0_, s0_, y0_) : solver_.Solve();
-  has_warm_start_ = solved.status == opt::SolveStatus::kSolved;
+  has_warm_start_ = options.warm_start && solved.status == opt::SolveStatus::kSolved;
   if (has_warm_start_) {
     x0_ = solved.x;
     s0_ = solved.s;

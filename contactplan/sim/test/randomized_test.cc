@@ -98,13 +98,19 @@ TEST_F(RandomizedTest, EstimatesConvergeToTheGaussianExpectation) {
   EXPECT_LT(B_expected(0, 0), 0.95);
 }
 
-TEST_F(RandomizedTest, BitIdenticalAcrossThreadCountsAndSeeded) {
-  RandomizedSmoother smoother(model_, options_);
+// 64 samples at σ = 0.02 on one thread with `seed`.
+RandomizedOptions SixtyFourSamples(uint64_t seed) {
   RandomizedOptions options;
   options.samples = 64;
   options.sigma = 0.02;
-  options.seed = 5;
+  options.seed = seed;
   options.threads = 1;
+  return options;
+}
+
+TEST_F(RandomizedTest, BitIdenticalAcrossThreadCountsAndSeeded) {
+  RandomizedSmoother smoother(model_, options_);
+  RandomizedOptions options = SixtyFourSamples(5);
   const RandomizedResult one = smoother.Smooth(q_, u_, options);
   for (int threads : {2, 4}) {
     options.threads = threads;
@@ -126,11 +132,7 @@ TEST_F(RandomizedTest, WarmStartOptionIsIgnoredSoSmoothedSamplesStayBitIdentical
   warm_options.warm_start = true;
   RandomizedSmoother cold(model_, cold_options);
   RandomizedSmoother warm(model_, warm_options);
-  RandomizedOptions options;
-  options.samples = 64;
-  options.sigma = 0.02;
-  options.seed = 3;
-  options.threads = 1;
+  RandomizedOptions options = SixtyFourSamples(3);
   const RandomizedResult reference = cold.Smooth(q_, u_, options);
   ASSERT_EQ(reference.used_samples, options.samples);
   for (int threads : {1, 2, 4}) {

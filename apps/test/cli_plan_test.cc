@@ -106,6 +106,9 @@ TEST_F(CliPlanTest, UnreachableGoalExitsOneWithTheAchievedError) {
 TEST_F(CliPlanTest, UnknownPlannerOptionIsBadInput) {
   EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.horizn=3"), 2);
   EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --planner rrt"), 2);
+  EXPECT_EQ(
+      RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.solver_tolerance=0"), 2);
+  EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.warm_start=7"), 2);
 }
 
 }  // namespace

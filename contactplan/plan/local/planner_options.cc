@@ -27,6 +27,7 @@ class Reader {
     } catch (const YAML::Exception&) {
       Fail(node, key,
            std::is_same<T, std::string>::value ? "a string"
+           : std::is_same<T, bool>::value      ? "true or false"
            : std::is_integral<T>::value        ? "an integer"
                                                : "a number");
     }
@@ -68,6 +69,9 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   reader.Read("kappa_start", &t.kappa_start);
   reader.Read("kappa_end", &t.kappa_end);
   reader.Read("kappa_iterations", &t.kappa_iterations);
+  double solver_tolerance = t.solver.tol_feas;
+  reader.Read("solver_tolerance", &solver_tolerance);
+  reader.Read("warm_start", &t.warm_start);
   MpcOptions m;
   reader.Read("steps", &m.max_steps);
   reader.Read("mpc_time_limit_s", &m.time_limit_s);
@@ -81,6 +85,10 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   } catch (const io::InputError& e) {
     throw io::InputError(task.file, e.field(), e.expected());
   }
+  if (!(solver_tolerance > 0) || !(solver_tolerance < 1)) {
+    throw io::InputError(task.file, "planner.solver_tolerance", "a tolerance in (0, 1)");
+  }
+  t.solver.tol_gap_abs = t.solver.tol_gap_rel = t.solver.tol_feas = solver_tolerance;
   if (iterations_per_step < 1) {
     throw io::InputError(task.file, "planner.iterations_per_step", "an integer >= 1");
   }

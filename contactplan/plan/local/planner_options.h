@@ -18,6 +18,8 @@
 //     kappa_start: 0             # 0: the task's sim.kappa
 //     kappa_end: 0               # 0: kappa_start (no annealing)
 //     kappa_iterations: 0        # 0: iterations
+//     solver_tolerance: 1e-8     # conic subproblem: gap and feasibility tolerances
+//     warm_start: true           # subproblem solves start from the previous solution
 //     steps: 40                  # MPC steps
 //     mpc_time_limit_s: 120
 //     goal_hold_steps: 3         # MPC stops once the goal is held this many observations

@@ -268,6 +268,27 @@ double TrajectoryOptimizer::Cost(const std::vector<Eigen::VectorXd>& q,
   return cost;
 }
 
+const opt::SolveResult& TrajectoryOptimizer::SolveSubproblem(const opt::ConicProblem& problem,
+                                                             double time_limit_s, bool warm) {
+  if (conic_.HasStructure(problem)) {
+    conic_.UpdateData(problem);
+    conic_.set_time_limit_s(time_limit_s);
+  } else {
+    opt::SolverOptions solver = options_.solver;
+    solver.time_limit_s = time_limit_s;
+    conic_.Setup(problem, solver);
+    warm = false;
+  }
+  if (warm && options_.warm_start) {
+    warm_x_ = conic_.result().x;
+    warm_s_ = conic_.result().s;
+    warm_y_ = conic_.result().y;
+    const opt::SolveResult& solution = conic_.Solve(warm_x_, warm_s_, warm_y_);
+    if (solution.status == opt::SolveStatus::kSolved) return solution;
+  }
+  return conic_.Solve();
+}
+
 TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen::VectorXd& u_prev,
                                          const std::vector<Eigen::VectorXd>& u_guess) {
   const Clock::time_point start = Clock::now();
@@ -298,9 +319,7 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
   result.status = TrajoptStatus::kMaxIterations;
   Eigen::SparseMatrix<double> P_cost;
   Eigen::VectorXd c_cost;
-  // Reused while the subproblem keeps its cones and sparsity patterns (no new ordering or symbolic
-  // analysis); UpdateData + Solve gives the same solution as a fresh Setup + Solve.
-  opt::ConicSolver conic;
+  bool warm_available = false;  // conic_ holds a solution of this Solve's previous subproblem.
   for (int i = 0; i < options_.max_iterations; ++i) {
     if (cost <= options_.cost_tolerance) {
       result.status = TrajoptStatus::kConverged;
@@ -332,15 +351,8 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
         *model_, goal_, options_, models, result.q, result.u, u_prev, epsilon, &P_cost, &c_cost);
     const double time_limit_s = std::max(
         1e-3, std::min(options_.solver.time_limit_s, options_.time_limit_s - SecondsSince(start)));
-    if (conic.HasStructure(problem)) {
-      conic.UpdateData(problem);
-      conic.set_time_limit_s(time_limit_s);
-    } else {
-      opt::SolverOptions solver = options_.solver;
-      solver.time_limit_s = time_limit_s;
-      conic.Setup(problem, solver);
-    }
-    const opt::SolveResult& solution = conic.Solve();
+    const opt::SolveResult& solution = SolveSubproblem(problem, time_limit_s, warm_available);
+    warm_available = solution.status == opt::SolveStatus::kSolved;
     iteration.solve_time_s = SecondsSince(phase);
     iteration.solver_status = opt::ToString(solution.status);
     iteration.solver_iterations = solution.iterations;

@@ -72,6 +72,9 @@ struct TrajoptOptions {
   int kappa_iterations = 0;           // n_κ; 0: max_iterations.
   sim::RandomizedOptions randomized;  // kRandomized: samples, σ, seed, threads.
   opt::SolverOptions solver;          // The conic subproblem (its own caps and status).
+  // Start each subproblem's interior-point solve from the previous iteration's solution (same
+  // cones and patterns; a warm solve that fails is repeated cold).
+  bool warm_start = true;
 };
 
 enum class TrajoptStatus {
@@ -143,6 +146,10 @@ class TrajectoryOptimizer {
 
  private:
   double KappaAt(int iteration) const;
+  // Solves `problem` on conic_ (UpdateData when it keeps conic_'s structure, else Setup), warm
+  // from conic_'s last solution when `warm`, the structure is kept and options_.warm_start.
+  const opt::SolveResult& SolveSubproblem(const opt::ConicProblem& problem, double time_limit_s,
+                                          bool warm);
 
   std::shared_ptr<const model::Model> model_;
   TrajoptOptions options_;
@@ -150,6 +157,11 @@ class TrajectoryOptimizer {
   sim::CqdcSimulator simulator_;  // The task's step: rollouts and the true cost.
   LocalModelBuilder builder_;
   TrajoptProgress progress_;
+  // Reused across iterations and Solve calls while the subproblem keeps its cones and sparsity
+  // patterns (no new ordering or symbolic analysis); UpdateData + Solve gives the same solution
+  // as a fresh Setup + Solve.
+  opt::ConicSolver conic_;
+  Eigen::VectorXd warm_x_, warm_s_, warm_y_;
 };
 
 // The conic subproblem of one iteration, exposed for tests: the models at knots 0 … T−1 (built at

@@ -63,6 +63,44 @@ INSTANTIATE_TEST_SUITE_P(Kinds, TrajoptModels,
                                            LocalModelKind::kRandomized),
                          [](const auto& info) { return std::string(ToString(info.param)); });
 
+// Warm-started subproblem solves (TrajoptOptions::warm_start) reach the same iterates as cold ones,
+// to the solver's tolerance, in fewer interior-point iterations. Smoothed Taylor models carry no
+// contact cones, so that on the task's push along +x the subproblems keep their structure and
+// every iteration after the first is warm started.
+TEST(Trajopt, WarmStartedSubproblemsMatchColdOnesInFewerIterations) {
+  const auto model = LoadTask("planar_pusher_box");
+  TrajoptOptions options;
+  options.horizon = 8;
+  options.max_iterations = 10;
+  options.model = LocalModelKind::kSmoothedTaylor;
+  TrajoptResult results[2];
+  for (bool warm : {false, true}) {
+    options.warm_start = warm;
+    TrajectoryOptimizer optimizer(model, options);
+    results[warm ? 1 : 0] = optimizer.Solve(model->q_start(), model->u_start(), {});
+  }
+  const TrajoptResult& cold = results[0];
+  const TrajoptResult& warm = results[1];
+  ASSERT_EQ(cold.iterations.size(), warm.iterations.size()) << cold.summary() << "\n"
+                                                            << warm.summary();
+  ASSERT_GE(cold.iterations.size(), 3u) << cold.summary();
+  int cold_ipm = 0, warm_ipm = 0;
+  for (size_t i = 0; i < cold.iterations.size(); ++i) {
+    const TrajoptIteration& c = cold.iterations[i];
+    const TrajoptIteration& w = warm.iterations[i];
+    EXPECT_EQ(c.solver_status, "solved") << "iteration " << i;
+    EXPECT_EQ(w.solver_status, "solved") << "iteration " << i;
+    EXPECT_EQ(c.accepted, w.accepted) << "iteration " << i;
+    EXPECT_NEAR(c.predicted_cost, w.predicted_cost, 1e-6 * std::max(1.0, std::abs(c.cost)))
+        << "iteration " << i;
+    cold_ipm += c.solver_iterations;
+    warm_ipm += w.solver_iterations;
+  }
+  EXPECT_LT(warm_ipm, cold_ipm);
+  ASSERT_EQ(cold.u.size(), warm.u.size());
+  for (size_t t = 0; t < cold.u.size(); ++t) EXPECT_LT((cold.u[t] - warm.u[t]).norm(), 1e-5);
+}
+
 TEST(Trajopt, KappaAnnealingFollowsTheGeometricSchedule) {
   const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
   TrajoptOptions options;

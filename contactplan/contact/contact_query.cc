@@ -227,13 +227,22 @@ void ContactQuery::Compute(model::Data* data, ContactSet* out, bool with_jacobia
       c.J_c.resize(3, nv);
       const bool a_moves = pair.category != PairCategory::kObjectEnvironment &&
                            pair.category != PairCategory::kRobotEnvironment;
+      // MuJoCo's Jacobians are 3 × m->nv, row-major.
+      const double* jac_b = out->jacp_b_.data();
+      const double* jac_a = out->jacp_a_.data();
+      const int nv_mj = m->nv;
       mj_jac(m, d, out->jacp_b_.data(), nullptr, c.p_WB.data(), c.body_b);
-      if (a_moves) mj_jac(m, d, out->jacp_a_.data(), nullptr, c.p_WA.data(), c.body_a);
-      for (int j = 0; j < nv; ++j) {
-        const int dof = v_to_dof[static_cast<size_t>(j)];
-        for (int r = 0; r < 3; ++r) {
-          const size_t index = static_cast<size_t>(r) * m->nv + dof;
-          c.J_c(r, j) = out->jacp_b_[index] - (a_moves ? out->jacp_a_[index] : 0.0);
+      if (a_moves) {
+        mj_jac(m, d, out->jacp_a_.data(), nullptr, c.p_WA.data(), c.body_a);
+        for (int j = 0; j < nv; ++j) {
+          const int dof = v_to_dof[static_cast<size_t>(j)];
+          c.J_c.col(j) << jac_b[dof] - jac_a[dof], jac_b[nv_mj + dof] - jac_a[nv_mj + dof],
+              jac_b[2 * nv_mj + dof] - jac_a[2 * nv_mj + dof];
+        }
+      } else {
+        for (int j = 0; j < nv; ++j) {
+          const int dof = v_to_dof[static_cast<size_t>(j)];
+          c.J_c.col(j) << jac_b[dof], jac_b[nv_mj + dof], jac_b[2 * nv_mj + dof];
         }
       }
     }

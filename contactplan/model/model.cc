@@ -215,27 +215,16 @@ void Model::NormalizeQuaternions(Eigen::Ref<Eigen::VectorXd> q) const {
   }
 }
 
-void Model::ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
-                                  Eigen::Ref<Eigen::MatrixXd> E) const {
-  SetZero(E);
-  for (const ObjectInfo& object : objects_) {
-    const int iq = object.q_index, iv = object.v_index;
-    if (object.kind == ObjectKind::kPlanar) {
-      E.block<3, 3>(iq, iv).setIdentity();
-      continue;
-    }
-    E.block<3, 3>(iq, iv).setIdentity();
-    // d(quat ⊗ [1; ω/2]) / dω = ½ [−x −y −z; w −z y; z w −x; −y x w] (right multiplication).
-    const double w = q[iq + 3], x = q[iq + 4], y = q[iq + 5], z = q[iq + 6];
-    Eigen::Matrix<double, 4, 3> G;
-    G << -x, -y, -z, w, -z, y, z, w, -x, -y, x, w;
-    E.block<4, 3>(iq + 3, iv + 3) = 0.5 * G;
-  }
-  const int nr = nq_r();
-  E.bottomRightCorner(nr, nr).diagonal().setOnes();
-}
-
 namespace {
+
+// d(quat ⊗ [1; ω/2]) / dω = ½ G(quat), G = [−x −y −z; w −z y; z w −x; −y x w] (right
+// multiplication), for quat = (w, x, y, z) at q[iq + 3 …].
+Eigen::Matrix<double, 4, 3> QuatRate(const Eigen::Ref<const Eigen::VectorXd>& q, int iq) {
+  const double w = q[iq + 3], x = q[iq + 4], y = q[iq + 5], z = q[iq + 6];
+  Eigen::Matrix<double, 4, 3> G;
+  G << -x, -y, -z, w, -z, y, z, w, -x, -y, x, w;
+  return G;
+}
 
 // Left-multiplication matrix of quaternion a = (w, x, y, z): a ⊗ b = L(a) b.
 Eigen::Matrix4d QuatLeft(const Eigen::Vector4d& a) {
@@ -272,6 +261,41 @@ void QuatExp(const Eigen::Vector3d& r, Eigen::Vector4d* delta, Eigen::Matrix<dou
 
 }  // namespace
 
+void Model::ObjectJacobians(const ObjectInfo& object, const Eigen::Ref<const Eigen::VectorXd>& q,
+                            const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+                            ObjectJacobianBlocks* blocks) const {
+  blocks->D_q.setIdentity();
+  blocks->D_v.setZero();
+  blocks->E.setZero();
+  blocks->E_inv.setZero();
+  blocks->D_v.topLeftCorner<3, 3>().diagonal().setConstant(dt);
+  blocks->E.topLeftCorner<3, 3>().setIdentity();
+  blocks->E_inv.topLeftCorner<3, 3>().setIdentity();
+  if (object.kind == ObjectKind::kPlanar) return;
+  // Positions move linearly; the quaternion by quat ⊗ δ(dt ω): D_q = R(δ), D_v = dt L(quat) ∂δ/∂r.
+  const int iq = object.q_index, iv = object.v_index;
+  Eigen::Vector4d delta;
+  Eigen::Matrix<double, 4, 3> D_delta;
+  QuatExp(dt * v.segment<3>(iv + 3), &delta, &D_delta);
+  blocks->D_q.bottomRightCorner<4, 4>() = QuatRight(delta);
+  blocks->D_v.bottomRightCorner<4, 3>() = dt * QuatLeft(q.segment<4>(iq + 3)) * D_delta;
+  const Eigen::Matrix<double, 4, 3> G = QuatRate(q, iq);
+  blocks->E.bottomRightCorner<4, 3>() = 0.5 * G;
+  blocks->E_inv.bottomRightCorner<3, 4>() = 2.0 * G.transpose();
+}
+
+void Model::ConfigurationJacobian(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                  Eigen::Ref<Eigen::MatrixXd> E) const {
+  SetZero(E);
+  for (const ObjectInfo& object : objects_) {
+    const int iq = object.q_index, iv = object.v_index;
+    E.block<3, 3>(iq, iv).setIdentity();
+    if (object.kind == ObjectKind::kFree) E.block<4, 3>(iq + 3, iv + 3) = 0.5 * QuatRate(q, iq);
+  }
+  const int nr = nq_r();
+  E.bottomRightCorner(nr, nr).diagonal().setOnes();
+}
+
 void Model::IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
                                const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
                                Eigen::Ref<Eigen::MatrixXd> D_q,
@@ -279,19 +303,13 @@ void Model::IntegrateJacobians(const Eigen::Ref<const Eigen::VectorXd>& q,
   SetZero(D_q);
   D_q.diagonal().setOnes();
   SetZero(D_v);
+  ObjectJacobianBlocks blocks;
   for (const ObjectInfo& object : objects_) {
-    const int iq = object.q_index, iv = object.v_index;
-    if (object.kind == ObjectKind::kPlanar) {
-      D_v.block<3, 3>(iq, iv) = dt * Eigen::Matrix3d::Identity();
-      continue;
-    }
-    D_v.block<3, 3>(iq, iv) = dt * Eigen::Matrix3d::Identity();
-    const Eigen::Vector4d quat = q.segment<4>(iq + 3);
-    Eigen::Vector4d delta;
-    Eigen::Matrix<double, 4, 3> D_delta;
-    QuatExp(dt * v.segment<3>(iv + 3), &delta, &D_delta);
-    D_q.block<4, 4>(iq + 3, iq + 3) = QuatRight(delta);
-    D_v.block<4, 3>(iq + 3, iv + 3) = dt * QuatLeft(quat) * D_delta;
+    ObjectJacobians(object, q, v, dt, &blocks);
+    D_q.block(object.q_index, object.q_index, object.nq, object.nq) =
+        blocks.D_q.topLeftCorner(object.nq, object.nq);
+    D_v.block(object.q_index, object.v_index, object.nq, object.nv) =
+        blocks.D_v.topLeftCorner(object.nq, object.nv);
   }
   const int nr = nq_r();
   D_v.bottomRightCorner(nr, nr).diagonal().setConstant(dt);
@@ -304,10 +322,7 @@ void Model::ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>
     const int iq = object.q_index, iv = object.v_index;
     E_inv.block<3, 3>(iv, iq).setIdentity();
     if (object.kind == ObjectKind::kFree) {
-      const double w = q[iq + 3], x = q[iq + 4], y = q[iq + 5], z = q[iq + 6];
-      Eigen::Matrix<double, 4, 3> G;
-      G << -x, -y, -z, w, -z, y, z, w, -x, -y, x, w;
-      E_inv.block<3, 4>(iv + 3, iq + 3) = 2.0 * G.transpose();
+      E_inv.block<3, 4>(iv + 3, iq + 3) = 2.0 * QuatRate(q, iq).transpose();
     }
   }
   const int nr = nq_r();

@@ -39,6 +39,16 @@ struct ObjectInfo {
   double mass = 0.0;  // Mass of the body subtree moved by the object's joints [kg].
 };
 
+// One object's blocks of the integration Jacobians (Model::ObjectJacobians): rows q_index … and
+// columns q_index … (D_q), v_index … (D_v, E); rows v_index …, columns q_index … (E⁺). A free
+// object fills them whole (7 × 7, 7 × 6, 7 × 6, 6 × 7), a planar one their leading 3 × 3.
+struct ObjectJacobianBlocks {
+  Eigen::Matrix<double, 7, 7> D_q;    // ∂(q ⊕ v dt)/∂q.
+  Eigen::Matrix<double, 7, 6> D_v;    // ∂(q ⊕ v dt)/∂v.
+  Eigen::Matrix<double, 7, 6> E;      // ∂(q ⊕ v dt)/∂(v dt) at v = 0.
+  Eigen::Matrix<double, 6, 7> E_inv;  // E⁺, the left inverse of E on unit quaternions.
+};
+
 struct RobotJointInfo {
   std::string name;
   int joint_id = -1;
@@ -102,6 +112,12 @@ class Model {
   // that E⁺ dq is the velocity-space tangent of a configuration change dq.
   void ConfigurationJacobianInverse(const Eigen::Ref<const Eigen::VectorXd>& q,
                                     Eigen::Ref<Eigen::MatrixXd> E_inv) const;
+  // The blocks of D_q, D_v (IntegrateJacobians), E (ConfigurationJacobian) and E⁺
+  // (ConfigurationJacobianInverse) that belong to `object`, the only ones that differ from the
+  // robot's D_q = E = E⁺ = I, D_v = dt I (all four are block diagonal, one block per object).
+  void ObjectJacobians(const ObjectInfo& object, const Eigen::Ref<const Eigen::VectorXd>& q,
+                       const Eigen::Ref<const Eigen::VectorXd>& v, double dt,
+                       ObjectJacobianBlocks* blocks) const;
   // Normalizes the quaternion of every free object in q.
   void NormalizeQuaternions(Eigen::Ref<Eigen::VectorXd> q) const;
   // E(q) = ∂(q ⊕ v dt)/∂(v dt) at v = 0 (nq×nv): identity except ½ quat ⊗ [0; I] per free object.

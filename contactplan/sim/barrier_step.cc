@@ -22,8 +22,9 @@ struct NewtonBuffers {
   std::vector<int> last;
   Eigen::MatrixXd hess_u;  // ∇²ψ_i side by side (r × m).
   // Per contact i, the columns where its rows of A are nonzero, support[offset[i] … offset[i + 1]),
-  // and those columns of its rows side by side in A_support (r × offset[n_c]).
-  Eigen::MatrixXd A_support;
+  // and those columns of its rows side by side in A_support (r × offset[n_c]); HA_support holds
+  // ∇²ψ_i times them, from the last Evaluate.
+  Eigen::MatrixXd A_support, HA_support;
   std::vector<int> support, offset;
 
   void Resize(int n, int m, int r) {
@@ -41,6 +42,7 @@ struct NewtonBuffers {
     hess_u.resize(r, m);
     const int n_c = m / r;
     A_support.resize(r, static_cast<Eigen::Index>(n) * n_c);
+    HA_support.resize(r, static_cast<Eigen::Index>(n) * n_c);
     support.resize(static_cast<size_t>(n) * n_c);
     offset.resize(static_cast<size_t>(n_c) + 1);
   }
@@ -58,9 +60,11 @@ struct BarrierWorkspace::Buffers {
   Eigen::VectorXd v_start;  // The strictly feasible start, where κ continuation restarts.
   Eigen::MatrixXd Z, Y;     // Derivative buffers (m × k).
   Eigen::MatrixXd WJc;      // W Jc with W = blockdiag(∇²ψ_i) at v* (m × n).
-  // W_i Jc_i on the supports of main.A_support (r × n n_c), and transposed derivative buffers:
-  // ∂v/∂p and ∂φ/∂p (k rows each).
-  Eigen::MatrixXd WA, dv_t, dphi_t;
+  // Transposed derivative buffers: ∂v/∂p and ∂φ/∂p (k rows each).
+  Eigen::MatrixXd dv_t, dphi_t;
+  // The rows of main's Cholesky factor M on its envelope: row a is nonzero in the columns
+  // row_columns[row_start[a] … row_start[a + 1]) (increasing, all < a) and on the diagonal.
+  std::vector<int> row_start, row_columns;
   // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H).
   bool converged = false;
   double kappa = 0.0;
@@ -84,7 +88,8 @@ struct BarrierWorkspace::Buffers {
     e.setZero(m);
     v_start.resize(n);
     WJc.resize(m, n);
-    WA.resize(r, static_cast<Eigen::Index>(n) * n_c);
+    row_start.resize(static_cast<size_t>(n) + 1);
+    row_columns.resize(static_cast<size_t>(n) * (n - 1) / 2);
   }
 };
 
@@ -162,12 +167,28 @@ void SolveCholesky(const Eigen::MatrixXd& M, const std::vector<int>& last, Eigen
   }
 }
 
+// The rows of the factor M of FactorCholesky on its envelope: row a holds M(a, p) ≠ 0 for the
+// columns p < a with last[p] ≥ a, listed in row_columns[row_start[a] … row_start[a + 1]).
+void FindFactorRows(const std::vector<int>& last, std::vector<int>* row_start,
+                    std::vector<int>* row_columns) {
+  const int n = static_cast<int>(last.size());
+  int k = 0;
+  for (int a = 0; a < n; ++a) {
+    (*row_start)[static_cast<size_t>(a)] = k;
+    for (int p = 0; p < a; ++p) {
+      if (last[static_cast<size_t>(p)] >= a) (*row_columns)[static_cast<size_t>(k++)] = p;
+    }
+  }
+  (*row_start)[static_cast<size_t>(n)] = k;
+}
+
 // Rows [row, row + P) of Xᵀ ← Xᵀ (Mᵀ M)⁻¹ (Xᵀ is k × n, one column per variable): the two
 // triangular solves of SolveCholesky with a P-vector in place of each scalar, accumulated in
-// registers.
+// registers; the second by rows of M (FindFactorRows).
 template <int P>
-void SolveCholeskyRows(const Eigen::MatrixXd& M, const std::vector<int>& last, int row,
-                       Eigen::MatrixXd* Xt) {
+void SolveCholeskyRows(const Eigen::MatrixXd& M, const std::vector<int>& last,
+                       const std::vector<int>& row_start, const std::vector<int>& row_columns,
+                       int row, Eigen::MatrixXd* Xt) {
   using Block = Eigen::Matrix<double, P, 1>;
   const int n = static_cast<int>(M.rows());
   for (int a = n - 1; a >= 0; --a) {
@@ -179,22 +200,28 @@ void SolveCholeskyRows(const Eigen::MatrixXd& M, const std::vector<int>& last, i
   }
   for (int a = 0; a < n; ++a) {
     Block sum = Xt->template block<P, 1>(row, a);
-    for (int p = 0; p < a; ++p) {
-      if (last[static_cast<size_t>(p)] >= a) sum -= M(a, p) * Xt->template block<P, 1>(row, p);
+    for (int k = row_start[static_cast<size_t>(a)]; k < row_start[static_cast<size_t>(a) + 1];
+         ++k) {
+      const int p = row_columns[static_cast<size_t>(k)];
+      sum -= M(a, p) * Xt->template block<P, 1>(row, p);
     }
     Xt->template block<P, 1>(row, a) = sum / M(a, a);
   }
 }
 
-// Xᵀ ← Xᵀ (Mᵀ M)⁻¹, i.e. X ← (Mᵀ M)⁻¹ X column by column, for the factor M of FactorCholesky.
+// Xᵀ ← Xᵀ (Mᵀ M)⁻¹, i.e. X ← (Mᵀ M)⁻¹ X column by column, for the factor M of FactorCholesky
+// (row_start and row_columns: scratch for FindFactorRows).
 void SolveCholeskyTransposed(const Eigen::MatrixXd& M, const std::vector<int>& last,
+                             std::vector<int>* row_start, std::vector<int>* row_columns,
                              Eigen::MatrixXd* Xt) {
+  FindFactorRows(last, row_start, row_columns);
   const int k = static_cast<int>(Xt->rows());
   int row = 0;
-  for (; row + 12 <= k; row += 12) SolveCholeskyRows<12>(M, last, row, Xt);
-  for (; row + 4 <= k; row += 4) SolveCholeskyRows<4>(M, last, row, Xt);
-  for (; row + 2 <= k; row += 2) SolveCholeskyRows<2>(M, last, row, Xt);
-  if (row < k) SolveCholeskyRows<1>(M, last, row, Xt);
+  for (; row + 12 <= k; row += 12)
+    SolveCholeskyRows<12>(M, last, *row_start, *row_columns, row, Xt);
+  for (; row + 4 <= k; row += 4) SolveCholeskyRows<4>(M, last, *row_start, *row_columns, row, Xt);
+  for (; row + 2 <= k; row += 2) SolveCholeskyRows<2>(M, last, *row_start, *row_columns, row, Xt);
+  if (row < k) SolveCholeskyRows<1>(M, last, *row_start, *row_columns, row, Xt);
 }
 
 // F(x) = κ (½ xᵀ Q x − τᵀ x) + Σ_i ψ_i(u_i),  u = A x + e,  u_i = rows r i … r i + r − 1.
@@ -386,6 +413,7 @@ double Evaluate(const BarrierTerms& terms, NewtonBuffers* b) {
     for (int a = b->offset[static_cast<size_t>(i)]; a < end; ++a) {
       const auto A_a = b->A_support.template block<R, 1>(0, a);
       const typename Barrier::Vec hess_a = hess * A_a;
+      b->HA_support.template block<R, 1>(0, a) = hess_a;
       const int column = b->support[static_cast<size_t>(a)];
       b->g(column) += A_a.dot(grad);
       for (int c = a; c < end; ++c) {
@@ -425,16 +453,20 @@ struct NewtonReport {
 // Damped Newton on F from the strictly feasible b->x, with b's supports (FindSupports) those of
 // terms.A; adds the steps taken to *steps. On return b holds F's derivatives at b->x and, when
 // converged, the Cholesky factor of ∇²F(b->x). With `stop_at_negative_last` it also stops at the
-// first iterate whose last coordinate is negative.
+// first iterate whose last coordinate is negative. With `has_products`, b->u = A x + e and
+// b->Qx = Q x already hold at b->x; else they are formed first.
 template <int D>
 NewtonReport MinimizeBarrier(const BarrierTerms& terms, const BarrierOptions& options,
-                             bool stop_at_negative_last, NewtonBuffers* b, int* steps) {
+                             bool stop_at_negative_last, bool has_products, NewtonBuffers* b,
+                             int* steps) {
   const double alpha = options.armijo_fraction;
   const double full_step_decrement = (1.0 - 2.0 * alpha) / 4.0;
   NewtonReport report;
-  MultiplySupported<D>(*b, b->x, &b->u);
-  b->u += terms.e;
-  b->Qx.noalias() = terms.Q * b->x;
+  if (!has_products) {
+    MultiplySupported<D>(*b, b->x, &b->u);
+    b->u += terms.e;
+    b->Qx.noalias() = terms.Q * b->x;
+  }
   for (int iteration = 0;; ++iteration) {
     // Checked before evaluating: the caller uses only x of such an iterate.
     if (stop_at_negative_last && b->x(b->x.size() - 1) < 0.0) {
@@ -520,7 +552,7 @@ bool FindStrictlyFeasibleStart(const StepProblem& problem, const BarrierOptions&
   FindSupports<D>(terms, &b);
   for (double t = nu / s0;; t *= kPhase1Factor) {
     w->tau1(n) = -t;
-    const NewtonReport report = MinimizeBarrier<D>(terms, options, true, &b, steps);
+    const NewtonReport report = MinimizeBarrier<D>(terms, options, true, false, &b, steps);
     if (report.exit == NewtonExit::kNegativeLastCoordinate) {
       w->main.x = b.x.head(n);
       return true;
@@ -586,6 +618,8 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
   const double zero_value = StartBarrierSum<D>(terms, w->e);
   if (zero_value < free_value) b.x.setZero();
   double start_value = std::min(zero_value, free_value);
+  // Whether the start is the guess, with its u = Jc v + e in b.u and Q v in b.Qx.
+  bool start_has_products = false;
   if (v_guess != nullptr) {
     MultiplySupported<D>(b, *v_guess, &b.u_trial);
     b.u_trial += w->e;
@@ -595,7 +629,9 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
         StartBarrierSum<D>(terms, b.u_trial);
     if (guess_value < start_value) {
       b.x = *v_guess;
+      b.u = b.u_trial;
       start_value = guess_value;
+      start_has_products = true;
     }
   }
   if (start_value == kInf &&
@@ -618,7 +654,8 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
   NewtonReport report;
   if (!continuation) {
     w->v_start = b.x;
-    report = MinimizeBarrier<D>(terms, options, false, &b, &result->newton_iterations);
+    report = MinimizeBarrier<D>(terms, options, false, start_has_products, &b,
+                                &result->newton_iterations);
     continuation = can_continue && (report.exit == NewtonExit::kMaxIterations ||
                                     report.exit == NewtonExit::kLineSearchFailed);
     if (continuation) b.x = w->v_start;
@@ -628,7 +665,7 @@ void Solve(const StepProblem& problem, const BarrierOptions& options,
          kappa = std::min(kContinuationFactor * kappa, options.kappa)) {
       terms.kappa = kappa;
       ++result->continuation_stages;
-      report = MinimizeBarrier<D>(terms, options, false, &b, &result->newton_iterations);
+      report = MinimizeBarrier<D>(terms, options, false, false, &b, &result->newton_iterations);
       if (report.exit != NewtonExit::kConverged || kappa == options.kappa) break;
     }
   }
@@ -673,7 +710,7 @@ void NonzeroRowRange(const Eigen::MatrixXd& X, int* first, int* last) {
 }
 
 // Rows [row, row + P) of the transposed right-hand sides w->dv_t −= Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h,
-// on the supports (w->WA) and from the transposed ∂φ/∂p, dphi_t.
+// on the supports (main.HA_support) and from the transposed ∂φ/∂p, dphi_t.
 template <int P>
 void SubtractNormalRows(double h, int row, const Eigen::MatrixXd& dphi_t,
                         BarrierWorkspace::Buffers* w) {
@@ -682,7 +719,8 @@ void SubtractNormalRows(double h, int row, const Eigen::MatrixXd& dphi_t,
     const Eigen::Matrix<double, P, 1> dphi_i =
         dphi_t.template block<P, 1>(row, static_cast<Eigen::Index>(i)) / h;
     for (int a = b.offset[i]; a < b.offset[i + 1]; ++a) {
-      w->dv_t.template block<P, 1>(row, b.support[static_cast<size_t>(a)]) -= w->WA(0, a) * dphi_i;
+      w->dv_t.template block<P, 1>(row, b.support[static_cast<size_t>(a)]) -=
+          b.HA_support(0, a) * dphi_i;
     }
   }
 }
@@ -708,7 +746,7 @@ void DualRows(const StepProblem& problem, const Eigen::MatrixXd& dphi_t, int fir
     const int end = b.offset[static_cast<size_t>(i) + 1];
     for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
       df_t.noalias() += w->dv_t.template block<P, 1>(row, b.support[static_cast<size_t>(a)]) *
-                        w->WA.template block<R, 1>(0, a).transpose();
+                        b.HA_support.template block<R, 1>(0, a).transpose();
     }
     Eigen::Matrix<double, R, 1> scale = Eigen::Matrix<double, R, 1>::Constant(-1.0 / w->kappa);
     scale(0) *= problem.mu(i);
@@ -718,23 +756,14 @@ void DualRows(const StepProblem& problem, const Eigen::MatrixXd& dphi_t, int fir
 
 // ∂v/∂p and the first k_dual columns of ∂λ/∂p without ∂Jc/∂p, from w->dv_t = κ (∂τ/∂p)ᵀ and the
 // transposed ∂φ/∂p (zero outside the rows [first, last)). Z = [∂φ/∂p / h; 0] has only normal rows:
-// Jcᵀ W Z = (W Jc)_nᵀ ∂φ/∂p / h, and W_i Z_i = (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i is formed
-// on Jc_i's support (WA, as A_support), and everything is transposed (one column per velocity or
-// contact row, one row per parameter), so that the supports select columns.
+// Jcᵀ W Z = (W Jc)_nᵀ ∂φ/∂p / h, and W_i Z_i = (column 0 of W_i) ∂φ_i/∂p / h. W_i Jc_i on Jc_i's
+// support is main.HA_support (from the last Evaluate, at v*), and everything is transposed (one
+// column per velocity or contact row, one row per parameter), so that the supports select columns.
 template <int D>
 void DifferentiateTransposed(const StepProblem& problem, const Eigen::MatrixXd& dphi_t, int first,
                              int last, int k_dual, BarrierWorkspace::Buffers* w,
                              StepDerivatives* out) {
-  constexpr int R = 1 + D;
-  const int n_c = problem.num_contacts();
   const NewtonBuffers& b = w->main;
-  for (int i = 0; i < n_c; ++i) {
-    const typename ContactBarrier<D>::Mat W_i = b.hess_u.template middleCols<R>(R * i);
-    const int end = b.offset[static_cast<size_t>(i) + 1];
-    for (int a = b.offset[static_cast<size_t>(i)]; a < end; ++a) {
-      w->WA.template block<R, 1>(0, a).noalias() = W_i * b.A_support.template block<R, 1>(0, a);
-    }
-  }
   // ∂vᵀ: H⁻¹ applied to the rows of κ ∂τᵀ − Σ_i ∂φ_iᵀ (W_i Jc_i)_n / h. Blocks of 12 rows ending
   // at `last`; rows below `first` that they take in are zero in ∂φ/∂p.
   const int blocks = (last - first + 11) / 12;
@@ -742,7 +771,7 @@ void DifferentiateTransposed(const StepProblem& problem, const Eigen::MatrixXd& 
   for (; row + 12 <= last; row += 12) SubtractNormalRows<12>(problem.h, row, dphi_t, w);
   for (; row + 4 <= last; row += 4) SubtractNormalRows<4>(problem.h, row, dphi_t, w);
   for (; row < last; ++row) SubtractNormalRows<1>(problem.h, row, dphi_t, w);
-  SolveCholeskyTransposed(b.H, b.last, &w->dv_t);
+  SolveCholeskyTransposed(b.H, b.last, &w->row_start, &w->row_columns, &w->dv_t);
   out->dv = w->dv_t.transpose();
   // ∂λ/∂p for the first k_dual parameters, P of them at a time (DualRows).
   for (row = 0; row + 4 <= k_dual; row += 4) {
@@ -784,7 +813,7 @@ void Differentiate(const StepProblem& problem, const StepProblemTangent& tangent
     }
     out->dv.noalias() -= w->WJc.transpose() * w->Z;
     w->dv_t = out->dv.transpose();
-    SolveCholeskyTransposed(b.H, b.last, &w->dv_t);
+    SolveCholeskyTransposed(b.H, b.last, &w->row_start, &w->row_columns, &w->dv_t);
     out->dv = w->dv_t.transpose();
     out->dlambda.noalias() = w->WJc * out->dv.leftCols(k_dual);
     MultiplyBlockDiagonal<D>(b.hess_u, w->Z.leftCols(k_dual), &w->Y);

@@ -11,43 +11,43 @@ namespace contactplan::sim {
 
 namespace {
 
-// Object o's rows of B and X (CqdcSimulator::ComputeDerivatives) in the object's fixed block sizes
-// (NQ × NV: 7 × 6 free, 3 × 3 planar), column by column:
-//   B_o = D_v,oo ∂v_o/∂u,   X_o = D_v,oo ∂v_o/∂δ   (zero without ∂v_o, i.e. frozen objects),
-// then X_o's v_o columns += D_q,oo E_oo.
+// Object o's rows of B and A (CqdcSimulator::AssembleDerivatives) in the object's fixed block
+// sizes (NQ × NV: 7 × 6 free, 3 × 3 planar), from ∂v/∂(u, δ) in `dv` (zero object rows without
+// `with_dv`, i.e. frozen objects; dv's columns: u, then δ):
+//   B_o = D_v,oo ∂v_o/∂u,   X_o = D_v,oo ∂v_o/∂δ,
+// X_o's robot columns into A (E⁺ = I there), its object columns into X_obj; then X_obj's v_o
+// columns += D_q,oo E_oo.
 template <int NQ, int NV>
-void ObjectRows(const model::ObjectInfo& object, const Eigen::MatrixXd& D_q,
-                const Eigen::MatrixXd& D_v, const Eigen::MatrixXd& E, const Eigen::MatrixXd& dv,
-                bool with_dv, Eigen::MatrixXd* B, Eigen::MatrixXd* X) {
+void ObjectRows(const model::ObjectInfo& object, const model::ObjectJacobianBlocks& blocks,
+                const Eigen::MatrixXd& dv, bool with_dv, int nq_o, Eigen::MatrixXd* B,
+                Eigen::MatrixXd* A, Eigen::MatrixXd* X_obj) {
   const int iq = object.q_index, iv = object.v_index;
-  const int nr = static_cast<int>(B->cols());
+  const int nr = static_cast<int>(B->cols()), nv_o = static_cast<int>(X_obj->cols());
   if (with_dv) {
-    const Eigen::Matrix<double, NQ, NV> D_v_oo = D_v.block<NQ, NV>(iq, iv);
-    // Each column through a fixed-size copy, so that the NQ × NV product is inlined.
-    for (int c = 0; c < nr; ++c) {
-      const Eigen::Matrix<double, NV, 1> dv_c = dv.col(c).segment<NV>(iv);
-      B->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv_c;
-    }
-    for (int c = 0; c < X->cols(); ++c) {
-      const Eigen::Matrix<double, NV, 1> dv_c = dv.col(nr + c).segment<NV>(iv);
-      X->col(c).segment<NQ>(iq).noalias() = D_v_oo * dv_c;
-    }
+    const Eigen::Matrix<double, NQ, NV> D_v_oo = blocks.D_v.topLeftCorner<NQ, NV>();
+    // Coefficient-based products (lazyProduct): NV terms per entry, no general matrix product.
+    const auto dv_o = dv.middleRows<NV>(iv);
+    B->middleRows<NQ>(iq).noalias() = D_v_oo.lazyProduct(dv_o.leftCols(nr));
+    X_obj->middleRows<NQ>(iq).noalias() = D_v_oo.lazyProduct(dv_o.middleCols(nr, nv_o));
+    A->block(iq, nq_o, NQ, nr).noalias() = D_v_oo.lazyProduct(dv_o.rightCols(nr));
   } else {
     B->middleRows<NQ>(iq).setZero();
-    X->middleRows<NQ>(iq).setZero();
+    X_obj->middleRows<NQ>(iq).setZero();
+    A->block(iq, nq_o, NQ, nr).setZero();
   }
-  X->block<NQ, NV>(iq, iv).noalias() += D_q.block<NQ, NQ>(iq, iq) * E.block<NQ, NV>(iq, iv);
+  X_obj->block<NQ, NV>(iq, iv).noalias() +=
+      blocks.D_q.topLeftCorner<NQ, NQ>().lazyProduct(blocks.E.topLeftCorner<NQ, NV>());
 }
 
 // Object o's columns of A = X E⁺: A_o = Σ_t X_{v_o + t} E⁺(v_o + t, q_o …), NV columns of X each.
 template <int NQ, int NV>
-void ObjectColumns(const model::ObjectInfo& object, const Eigen::MatrixXd& X,
-                   const Eigen::MatrixXd& E_inv, Eigen::MatrixXd* A) {
+void ObjectColumns(const model::ObjectInfo& object, const model::ObjectJacobianBlocks& blocks,
+                   const Eigen::MatrixXd& X_obj, Eigen::MatrixXd* A) {
   const int iq = object.q_index, iv = object.v_index;
   for (int c = 0; c < NQ; ++c) {
     auto A_c = A->col(iq + c);
-    A_c = E_inv(iv, iq + c) * X.col(iv);
-    for (int t = 1; t < NV; ++t) A_c += E_inv(iv + t, iq + c) * X.col(iv + t);
+    A_c = blocks.E_inv(0, c) * X_obj.col(iv);
+    for (int t = 1; t < NV; ++t) A_c += blocks.E_inv(t, c) * X_obj.col(iv + t);
   }
 }
 
@@ -104,11 +104,8 @@ CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
   const int nv = model_->nv(), nq = model_->nq(), nr = model_->nq_r();
   num_decision_ = frozen_objects_ ? nr : nv;
   M_.resize(nv, nv);
-  D_q_.resize(nq, nq);
-  D_v_.resize(nq, nv);
-  E_.resize(nq, nv);
-  E_inv_.resize(nv, nq);
-  dq_ddelta_.resize(nq, nv);
+  object_jacobians_.resize(model_->objects().size());
+  X_obj_.resize(nq, model_->nv_o());
   problem_.h = model_->task().sim.h;
   // ∂τ/∂(u, δ) (ComputeDerivatives) is zero outside the entries that each step overwrites.
   tangent_.dtau.setZero(num_decision_, nr + nv);
@@ -299,7 +296,6 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   const double h = problem_.h;
   const Eigen::VectorXd& K = model_->K_r();
   const int r0 = num_decision_ - nr;
-  model_->IntegrateJacobians(q, result_.v, h, D_q_, D_v_);
 
   // One tangent for B and A: columns 0 … n_r − 1 are u, with ∂τ/∂u = [0; h K_r] (zero for a
   // command clamped at its limit); columns n_r … n_r + n_v − 1 are δ (q ⊕ δ), with ∂τ/∂δ = −h K_r
@@ -379,35 +375,38 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
 }
 
 void CqdcSimulator::AssembleDerivatives(const Eigen::Ref<const Eigen::VectorXd>& q) {
-  const int nq = model_->nq(), nv = model_->nv(), nr = model_->nq_r();
+  const int nq = model_->nq(), nq_o = model_->nq_o(), nv_o = model_->nv_o(), nr = model_->nq_r();
   const double h = problem_.h;
-  // D_q, D_v, E and E⁺ are block diagonal: one block per object (its q rows, its q or v columns)
-  // and, on the robot, D_q = E = E⁺ = I and D_v = h I. With ∂v/∂(u, δ) (zero object rows when
-  // the objects are frozen), per row block
+  // D_q, D_v, E and E⁺ are block diagonal: one block per object (Model::ObjectJacobians) and, on
+  // the robot, D_q = E = E⁺ = I and D_v = h I. With ∂v/∂(u, δ) (zero object rows when the objects
+  // are frozen), per row block
   //   B = D_v ∂v/∂u,   X = D_q E + D_v ∂v/∂δ   (n_q × n_v),
-  // and A = X E⁺ per column block: the columns of object o are X's v_o columns times E⁺_oo.
+  // and A = X E⁺ per column block: the robot columns are X's, and the columns of object o are X's
+  // v_o columns (X_obj_) times E⁺_oo.
   const Eigen::MatrixXd& dv = derivatives_.dv;
   result_.B.resize(nq, nr);
   result_.A.resize(nq, nq);
   result_.B.bottomRows(nr) = h * dv.bottomLeftCorner(nr, nr);
-  dq_ddelta_.bottomRows(nr) = h * dv.bottomRightCorner(nr, nv);
-  dq_ddelta_.bottomRightCorner(nr, nr).diagonal().array() += 1.0;
-  model_->ConfigurationJacobian(q, E_);
-  model_->ConfigurationJacobianInverse(q, E_inv_);
+  X_obj_.bottomRows(nr) = h * dv.bottomRows(nr).middleCols(nr, nv_o);
+  result_.A.bottomRightCorner(nr, nr) = h * dv.bottomRightCorner(nr, nr);
+  result_.A.bottomRightCorner(nr, nr).diagonal().array() += 1.0;
   const bool with_dv = !frozen_objects_;
-  for (const model::ObjectInfo& object : model_->objects()) {
-    if (object.kind == model::ObjectKind::kFree) {
-      ObjectRows<7, 6>(object, D_q_, D_v_, E_, dv, with_dv, &result_.B, &dq_ddelta_);
+  const std::vector<model::ObjectInfo>& objects = model_->objects();
+  for (size_t o = 0; o < objects.size(); ++o) {
+    model_->ObjectJacobians(objects[o], q, result_.v, h, &object_jacobians_[o]);
+    if (objects[o].kind == model::ObjectKind::kFree) {
+      ObjectRows<7, 6>(objects[o], object_jacobians_[o], dv, with_dv, nq_o, &result_.B, &result_.A,
+                       &X_obj_);
     } else {
-      ObjectRows<3, 3>(object, D_q_, D_v_, E_, dv, with_dv, &result_.B, &dq_ddelta_);
+      ObjectRows<3, 3>(objects[o], object_jacobians_[o], dv, with_dv, nq_o, &result_.B, &result_.A,
+                       &X_obj_);
     }
   }
-  result_.A.rightCols(nr) = dq_ddelta_.rightCols(nr);
-  for (const model::ObjectInfo& object : model_->objects()) {
-    if (object.kind == model::ObjectKind::kFree) {
-      ObjectColumns<7, 6>(object, dq_ddelta_, E_inv_, &result_.A);
+  for (size_t o = 0; o < objects.size(); ++o) {
+    if (objects[o].kind == model::ObjectKind::kFree) {
+      ObjectColumns<7, 6>(objects[o], object_jacobians_[o], X_obj_, &result_.A);
     } else {
-      ObjectColumns<3, 3>(object, dq_ddelta_, E_inv_, &result_.A);
+      ObjectColumns<3, 3>(objects[o], object_jacobians_[o], X_obj_, &result_.A);
     }
   }
   result_.dlambda_du = derivatives_.dlambda.leftCols(nr);

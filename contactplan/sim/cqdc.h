@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "contactplan/contact/contact_query.h"
 #include "contactplan/model/model.h"
@@ -145,7 +146,9 @@ class CqdcSimulator {
   StepResult result_;
   std::vector<mjtNum> jacp_;  // 3 × nv_mj subtree-COM Jacobian.
   // Derivative scratch.
-  Eigen::MatrixXd M_, D_q_, D_v_, E_, E_inv_, dq_ddelta_;
+  Eigen::MatrixXd M_;
+  std::vector<model::ObjectJacobianBlocks> object_jacobians_;  // One per object.
+  Eigen::MatrixXd X_obj_;       // The object velocity columns of X (AssembleDerivatives).
   StepProblemTangent tangent_;  // Columns: u (n_r), then δ (n_v).
   // The same tangent transposed (rows: u, then δ), for the smoothed step without ∂Jc/∂q.
   StepProblemTangentTransposed tangent_t_;

@@ -189,6 +189,43 @@ TEST_F(TaskTest, IntegrateJacobiansMatchFiniteDifferences) {
   }
 }
 
+TEST_F(TaskTest, ObjectJacobiansAreTheObjectBlocksOfTheFullJacobians) {
+  const auto model = Model::Load(ParseTaskFile(Write("task.yaml", kTask)));
+  Eigen::VectorXd q = model->q_start();
+  q.segment<4>(6) = Eigen::Vector4d(0.8, -0.2, 0.5, 0.1).normalized();
+  Eigen::VectorXd v(model->nv());
+  for (int i = 0; i < v.size(); ++i) v[i] = 0.3 * std::sin(1.0 + i);
+  const double dt = 0.1;
+  const int nq = model->nq(), nv = model->nv();
+  Eigen::MatrixXd D_q(nq, nq), D_v(nq, nv), E(nq, nv), E_inv(nv, nq);
+  model->IntegrateJacobians(q, v, dt, D_q, D_v);
+  model->ConfigurationJacobian(q, E);
+  model->ConfigurationJacobianInverse(q, E_inv);
+  // Block diagonal: the object blocks, and the robot's D_q = E = E⁺ = I, D_v = dt I.
+  Eigen::MatrixXd D_q_blocks = Eigen::MatrixXd::Identity(nq, nq);
+  Eigen::MatrixXd D_v_blocks = Eigen::MatrixXd::Zero(nq, nv);
+  Eigen::MatrixXd E_blocks = Eigen::MatrixXd::Zero(nq, nv);
+  Eigen::MatrixXd E_inv_blocks = Eigen::MatrixXd::Zero(nv, nq);
+  const int nr = model->nq_r();
+  D_v_blocks.bottomRightCorner(nr, nr).diagonal().setConstant(dt);
+  E_blocks.bottomRightCorner(nr, nr).setIdentity();
+  E_inv_blocks.bottomRightCorner(nr, nr).setIdentity();
+  ASSERT_EQ(model->objects().size(), 2u);
+  for (const ObjectInfo& object : model->objects()) {
+    ObjectJacobianBlocks blocks;
+    model->ObjectJacobians(object, q, v, dt, &blocks);
+    const int iq = object.q_index, iv = object.v_index, oq = object.nq, ov = object.nv;
+    D_q_blocks.block(iq, iq, oq, oq) = blocks.D_q.topLeftCorner(oq, oq);
+    D_v_blocks.block(iq, iv, oq, ov) = blocks.D_v.topLeftCorner(oq, ov);
+    E_blocks.block(iq, iv, oq, ov) = blocks.E.topLeftCorner(oq, ov);
+    E_inv_blocks.block(iv, iq, ov, oq) = blocks.E_inv.topLeftCorner(ov, oq);
+  }
+  EXPECT_EQ(D_q_blocks, D_q) << D_q_blocks << "\nvs\n" << D_q;
+  EXPECT_EQ(D_v_blocks, D_v) << D_v_blocks << "\nvs\n" << D_v;
+  EXPECT_EQ(E_blocks, E) << E_blocks << "\nvs\n" << E;
+  EXPECT_EQ(E_inv_blocks, E_inv) << E_inv_blocks << "\nvs\n" << E_inv;
+}
+
 TEST_F(TaskTest, MassMatrixIsInContactplanOrdering) {
   const auto model = Model::Load(ParseTaskFile(Write("task.yaml", kTask)));
   Data data(model);

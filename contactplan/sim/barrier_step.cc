@@ -65,8 +65,10 @@ struct BarrierWorkspace::Buffers {
   // The rows of main's Cholesky factor M on its envelope: row a is nonzero in the columns
   // row_columns[row_start[a] … row_start[a + 1]) (increasing, all < a) and on the diagonal.
   std::vector<int> row_start, row_columns;
-  // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H).
+  // The last solve: whether it converged (so that `main` holds v*, ∇ψ, ∇²ψ and the factor of H),
+  // and its BarrierOptions::check_entries (which the derivatives' tangent checks follow).
   bool converged = false;
+  bool check_entries = true;
   double kappa = 0.0;
 
   void Resize(const StepProblem& problem) {
@@ -876,13 +878,17 @@ void ValidateOptions(const BarrierOptions& options) {
 // unlike Eigen's allFinite).
 bool AllFinite(const Eigen::MatrixXd& m) { return (m.array() * 0.0).sum() == 0.0; }
 
-void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tangent) {
+// Sizes always; finite entries when `check_entries`.
+void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tangent,
+                     bool check_entries) {
   const auto k = tangent.dtau.cols();
-  Require(tangent.dtau.rows() == problem.num_velocities() && AllFinite(tangent.dtau), "dtau", [&] {
-    return "a finite matrix with " + std::to_string(problem.num_velocities()) + " rows";
-  });
+  Require(tangent.dtau.rows() == problem.num_velocities() &&
+              (!check_entries || AllFinite(tangent.dtau)),
+          "dtau", [&] {
+            return "a finite matrix with " + std::to_string(problem.num_velocities()) + " rows";
+          });
   Require(tangent.dphi.rows() == problem.num_contacts() && tangent.dphi.cols() == k &&
-              AllFinite(tangent.dphi),
+              (!check_entries || AllFinite(tangent.dphi)),
           "dphi", [&] {
             return "a finite " + std::to_string(problem.num_contacts()) + "x" + std::to_string(k) +
                    " matrix (one column per parameter, as dtau)";
@@ -890,19 +896,22 @@ void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tange
   Require(tangent.dJc.empty() || static_cast<Eigen::Index>(tangent.dJc.size()) == k, "dJc",
           [&] { return "empty or " + std::to_string(k) + " matrices (one per parameter)"; });
   for (const Eigen::MatrixXd& dJ : tangent.dJc) {
-    Require(dJ.rows() == problem.Jc.rows() && dJ.cols() == problem.Jc.cols() && AllFinite(dJ),
+    Require(dJ.rows() == problem.Jc.rows() && dJ.cols() == problem.Jc.cols() &&
+                (!check_entries || AllFinite(dJ)),
             "dJc", "finite matrices shaped like Jc");
   }
 }
 
-void ValidateTangent(const StepProblem& problem, const StepProblemTangentTransposed& tangent) {
+void ValidateTangent(const StepProblem& problem, const StepProblemTangentTransposed& tangent,
+                     bool check_entries) {
   const auto k = tangent.dtau_t.rows();
-  Require(tangent.dtau_t.cols() == problem.num_velocities() && AllFinite(tangent.dtau_t), "dtau_t",
-          [&] {
+  Require(tangent.dtau_t.cols() == problem.num_velocities() &&
+              (!check_entries || AllFinite(tangent.dtau_t)),
+          "dtau_t", [&] {
             return "a finite matrix with " + std::to_string(problem.num_velocities()) + " columns";
           });
   Require(tangent.dphi_t.cols() == problem.num_contacts() && tangent.dphi_t.rows() == k &&
-              AllFinite(tangent.dphi_t),
+              (!check_entries || AllFinite(tangent.dphi_t)),
           "dphi_t", [&] {
             return "a finite " + std::to_string(k) + "x" + std::to_string(problem.num_contacts()) +
                    " matrix (one row per parameter, as dtau_t)";
@@ -951,7 +960,7 @@ std::string BarrierResult::Summary() const {
 void SolveBarrierStep(const StepProblem& problem, const BarrierOptions& options,
                       BarrierWorkspace* workspace, BarrierResult* result,
                       const Eigen::VectorXd* v_guess) {
-  ValidateStepProblem(problem);
+  ValidateStepProblem(problem, options.check_entries);
   ValidateOptions(options);
   if (v_guess != nullptr) {
     Require(v_guess->size() == problem.num_velocities() && v_guess->allFinite(), "v_guess", [&] {
@@ -960,6 +969,7 @@ void SolveBarrierStep(const StepProblem& problem, const BarrierOptions& options,
   }
   BarrierWorkspace::Buffers& w = workspace->buffers();
   w.Resize(problem);
+  w.check_entries = options.check_entries;
   if (problem.tangent_dim == 1) {
     Solve<1>(problem, options, v_guess, &w, result);
   } else {
@@ -970,10 +980,10 @@ void SolveBarrierStep(const StepProblem& problem, const BarrierOptions& options,
 bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblemTangent& tangent,
                                    BarrierWorkspace* workspace, StepDerivatives* derivatives,
                                    int num_dual_parameters) {
-  ValidateTangent(problem, tangent);
+  BarrierWorkspace::Buffers& w = workspace->buffers();
+  ValidateTangent(problem, tangent, w.check_entries);
   const int k = static_cast<int>(tangent.dtau.cols());
   const int k_dual = DualParameters(num_dual_parameters, k);
-  BarrierWorkspace::Buffers& w = workspace->buffers();
   if (!HoldsSolution(problem, w)) return false;
   if (problem.tangent_dim == 1) {
     Differentiate<1>(problem, tangent, k_dual, &w, derivatives);
@@ -987,10 +997,10 @@ bool ComputeBarrierStepDerivatives(const StepProblem& problem,
                                    const StepProblemTangentTransposed& tangent,
                                    BarrierWorkspace* workspace, StepDerivatives* derivatives,
                                    int num_dual_parameters) {
-  ValidateTangent(problem, tangent);
+  BarrierWorkspace::Buffers& w = workspace->buffers();
+  ValidateTangent(problem, tangent, w.check_entries);
   const int k = static_cast<int>(tangent.dtau_t.rows());
   const int k_dual = DualParameters(num_dual_parameters, k);
-  BarrierWorkspace::Buffers& w = workspace->buffers();
   if (!HoldsSolution(problem, w)) return false;
   const int r = problem.rows_per_contact();
   derivatives->dv.resize(problem.num_velocities(), k);

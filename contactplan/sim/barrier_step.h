@@ -77,6 +77,12 @@ struct BarrierOptions {
   int max_line_search_steps = 30;       // Backtracking steps per Newton step, ≥ 1.
   ContinuationMode continuation = ContinuationMode::kOnStall;
   double phase1_tol = 1e-9;  // Phase 1 reports infeasible below this margin (> 0).
+  // Validate every entry of the problem (finite, Q symmetric) and, in the derivatives that follow
+  // on the same workspace, of the tangent: O(size) scans that a caller building both from
+  // validated inputs (CqdcSimulator) may skip. Sizes and options are always checked; an unchecked
+  // non-finite entry of τ, φ, Jc or μ ends the solve in kNumericalFailure, one of Q in the
+  // io::InputError of its positive-definiteness check.
+  bool check_entries = true;
 };
 
 enum class BarrierStatus {
@@ -156,7 +162,8 @@ struct StepDerivatives {
 // when negative; ∂λ/∂p costs an m × n_v by n_v × k_λ product) at the solution of the last
 // SolveBarrierStep on `workspace`, which must have been called on the same `problem`. Returns
 // false (and leaves `derivatives` untouched) unless that solve converged. Throws io::InputError if
-// the tangent's sizes do not match the problem or it is not finite, or num_dual_parameters > k.
+// the tangent's sizes do not match the problem or it is not finite (checked when that solve's
+// BarrierOptions::check_entries was set), or num_dual_parameters > k.
 bool ComputeBarrierStepDerivatives(const StepProblem& problem, const StepProblemTangent& tangent,
                                    BarrierWorkspace* workspace, StepDerivatives* derivatives,
                                    int num_dual_parameters = -1);

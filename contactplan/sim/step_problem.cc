@@ -27,14 +27,23 @@ bool AllFinite(const Eigen::MatrixBase<Derived>& m) {
 
 }  // namespace
 
-void ValidateStepProblem(const StepProblem& problem) {
+void ValidateStepProblem(const StepProblem& problem, bool check_entries) {
   const int n_v = problem.num_velocities();
   const int n_c = problem.num_contacts();
   Require(problem.tangent_dim == 1 || problem.tangent_dim == 2, "tangent_dim",
           [&] { return "1 (planar) or 2 (3D), got " + std::to_string(problem.tangent_dim); });
-  Require(AllFinite(problem.tau), "tau", "finite entries");
   Require(problem.Q.rows() == n_v && problem.Q.cols() == n_v, "Q",
           [&] { return "a " + std::to_string(n_v) + "x" + std::to_string(n_v) + " matrix"; });
+  Require(
+      problem.Jc.rows() == n_c * problem.rows_per_contact() && problem.Jc.cols() == n_v, "Jc", [&] {
+        return "a " + std::to_string(n_c * problem.rows_per_contact()) + "x" + std::to_string(n_v) +
+               " matrix (" + std::to_string(problem.rows_per_contact()) + " rows per contact)";
+      });
+  Require(problem.mu.size() == n_c, "mu",
+          [&] { return std::to_string(n_c) + " entries (one per contact)"; });
+  Require(std::isfinite(problem.h) && problem.h > 0.0, "h", "a finite positive time step");
+  if (!check_entries) return;
+  Require(AllFinite(problem.tau), "tau", "finite entries");
   Require(AllFinite(problem.Q), "Q", "finite entries");
   // ‖Q − Qᵀ‖_F ≤ ε ‖Q‖_F, with ‖Q − Qᵀ‖²_F = 2 Σ_{i>j} (Q_ij − Q_ji)² (no temporary).
   double asymmetry = 0.0;
@@ -47,18 +56,10 @@ void ValidateStepProblem(const StepProblem& problem) {
   Require(
       std::sqrt(2.0 * asymmetry) <= Eigen::NumTraits<double>::dummy_precision() * problem.Q.norm(),
       "Q", "a symmetric matrix");
-  Require(
-      problem.Jc.rows() == n_c * problem.rows_per_contact() && problem.Jc.cols() == n_v, "Jc", [&] {
-        return "a " + std::to_string(n_c * problem.rows_per_contact()) + "x" + std::to_string(n_v) +
-               " matrix (" + std::to_string(problem.rows_per_contact()) + " rows per contact)";
-      });
   Require(AllFinite(problem.Jc), "Jc", "finite entries");
   Require(AllFinite(problem.phi), "phi", "finite entries");
-  Require(problem.mu.size() == n_c, "mu",
-          [&] { return std::to_string(n_c) + " entries (one per contact)"; });
   Require(AllFinite(problem.mu) && (n_c == 0 || problem.mu.minCoeff() > 0.0), "mu",
           "finite positive friction coefficients");
-  Require(std::isfinite(problem.h) && problem.h > 0.0, "h", "a finite positive time step");
 }
 
 void BuildIcecreamCones(const StepProblem& problem, Eigen::MatrixXd* J, Eigen::VectorXd* e) {

@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -584,6 +585,34 @@ TEST(BarrierStep, BadInputIsAnInputErrorNamingTheField) {
   ExpectInputError("kappa", [&](StepProblem*, BarrierOptions* o) { o->kappa = nan; });
   ExpectInputError("armijo_fraction",
                    [](StepProblem*, BarrierOptions* o) { o->armijo_fraction = 0.5; });
+}
+
+// With BarrierOptions::check_entries off, sizes are still checked, a non-finite entry of τ, φ, Jc
+// or μ ends the solve with a failure status (no exception, no converged step), and one of Q the
+// positive-definiteness check's InputError.
+TEST(BarrierStep, UncheckedNonFiniteEntriesEndInAFailureStatus) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<std::function<void(StepProblem*)>> mutations = {
+      [&](StepProblem* p) { p->tau(1) = nan; }, [&](StepProblem* p) { p->phi(0) = nan; },
+      [&](StepProblem* p) { p->Jc(2, 1) = nan; }, [&](StepProblem* p) { p->mu(0) = nan; }};
+  BarrierOptions options;
+  options.check_entries = false;
+  for (size_t k = 0; k < mutations.size(); ++k) {
+    StepProblem p = RandomStepProblem(4, 2, 2, 71);
+    mutations[k](&p);
+    BarrierWorkspace workspace;
+    BarrierResult result;
+    ASSERT_NO_THROW(SolveBarrierStep(p, options, &workspace, &result)) << "mutation " << k;
+    EXPECT_NE(result.status, BarrierStatus::kConverged) << "mutation " << k;
+  }
+  StepProblem p = RandomStepProblem(4, 2, 2, 71);
+  BarrierWorkspace workspace;
+  BarrierResult result;
+  p.Q(1, 1) = nan;
+  EXPECT_THROW(SolveBarrierStep(p, options, &workspace, &result), io::InputError);
+  p = RandomStepProblem(4, 2, 2, 71);
+  p.Jc.conservativeResize(5, 4);
+  EXPECT_THROW(SolveBarrierStep(p, options, &workspace, &result), io::InputError);
 }
 
 TEST(StepProblem, ConeFormsFollowTheDesignFormulas) {

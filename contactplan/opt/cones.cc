@@ -7,14 +7,33 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace contactplan::opt {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// The per-cone kernels of the second-order cones take the dimension k as `Dim`: an int, or
+// std::integral_constant<int, 3> for the three-dimensional (friction) cones of contact problems,
+// whose loops then unroll (ForEachSecondOrder picks it).
+using Dim3 = std::integral_constant<int, 3>;
+
+// Calls body(c, o, k) for every second-order cone c (first row o, dimension k).
+template <typename Body>
+inline void ForEachSecondOrder(const std::vector<ConeSet::Block>& soc, Body body) {
+  for (size_t c = 0; c < soc.size(); ++c) {
+    if (soc[c].dim == 3) {
+      body(c, soc[c].offset, Dim3());
+    } else {
+      body(c, soc[c].offset, soc[c].dim);
+    }
+  }
+}
+
 // Second-order cone residual u₀² − ‖u₁‖², computed as (u₀ − ‖u₁‖)(u₀ + ‖u₁‖).
-double SocResidual(const double* u, int k) {
+template <typename Dim>
+inline double SocResidual(const double* u, Dim k) {
   double norm1 = 0.0;
   for (int i = 1; i < k; ++i) norm1 += u[i] * u[i];
   norm1 = std::sqrt(norm1);
@@ -49,7 +68,8 @@ double FirstPositiveRoot(double a, double b, double c) {
 
 // y = W x on one second-order block of the NT scaling, W = η (2 w wᵀ − J), J = diag(1, −I);
 // y may alias x.
-void SocApplyW(const double* w, double eta, int k, const double* x, double* y) {
+template <typename Dim>
+inline void SocApplyW(const double* w, double eta, Dim k, const double* x, double* y) {
   double t = 0.0;
   for (int i = 0; i < k; ++i) t += w[i] * x[i];
   y[0] = eta * (2.0 * w[0] * t - x[0]);
@@ -57,7 +77,8 @@ void SocApplyW(const double* w, double eta, int k, const double* x, double* y) {
 }
 
 // y = W⁻¹ x = η⁻¹ (2 J w wᵀ J − J) x on one second-order block; y may alias x.
-void SocApplyWinv(const double* w, double inv_eta, int k, const double* x, double* y) {
+template <typename Dim>
+inline void SocApplyWinv(const double* w, double inv_eta, Dim k, const double* x, double* y) {
   double t = w[0] * x[0];
   for (int i = 1; i < k; ++i) t -= w[i] * x[i];
   y[0] = inv_eta * (2.0 * w[0] * t - x[0]);
@@ -287,12 +308,16 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
     w_[i] = std::sqrt(s[i] / z[i]);
     lambda_[i] = std::sqrt(s[i] * z[i]);
   }
-  for (size_t c = 0; c < soc_.size(); ++c) {
-    const int o = soc_[c].offset, k = soc_[c].dim;
+  bool interior = true;  // Cleared at the first cone where s or z is not interior.
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
+    if (!interior) return;
     const double* sp = s.data() + o;
     const double* zp = z.data() + o;
     const double s_res = SocResidual(sp, k), z_res = SocResidual(zp, k);
-    if (!(s_res > 0.0) || !(z_res > 0.0) || sp[0] <= 0.0 || zp[0] <= 0.0) return false;
+    if (!(s_res > 0.0) || !(z_res > 0.0) || sp[0] <= 0.0 || zp[0] <= 0.0) {
+      interior = false;
+      return;
+    }
     const double s_norm = std::sqrt(s_res), z_norm = std::sqrt(z_res);
     double dot = 0.0;
     for (int i = 0; i < k; ++i) dot += sp[i] * zp[i];
@@ -309,7 +334,8 @@ bool ConeSet::UpdateScaling(const Eigen::VectorXd& s, const Eigen::VectorXd& z) 
     double* l = lambda_.data() + o;
     SocApplyW(w, eta, k, zp, l);
     lambda_residual_[c] = SocResidual(l, k);
-  }
+  });
+  if (!interior) return false;
   for (size_t c = 0; c < psd_.size(); ++c) {
     const Block& b = psd_[c];
     PsdScaling& sc = psd_scaling_[c];
@@ -343,8 +369,7 @@ void ConeSet::ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::Ve
   for (int i = zero_; i < zero_ + nonnegative_; ++i) {
     (*out)[i] = inverse ? v[i] / w_[i] : v[i] * w_[i];
   }
-  for (size_t c = 0; c < soc_.size(); ++c) {
-    const int o = soc_[c].offset, k = soc_[c].dim;
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
     const double* w = w_.data() + o;
     const double* vp = v.data() + o;
     double* op = out->data() + o;
@@ -353,7 +378,7 @@ void ConeSet::ApplyScaling(ScalingKind kind, const Eigen::VectorXd& v, Eigen::Ve
     } else {
       SocApplyWinv(w, inv_eta_[c], k, vp, op);
     }
-  }
+  });
   for (size_t c = 0; c < psd_.size(); ++c) {
     const Block& b = psd_[c];
     PsdScaling& sc = psd_scaling_[c];
@@ -397,15 +422,13 @@ void ConeSet::ApplyWinvT(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
 void ConeSet::ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
   out->head(zero_).setZero();
   for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = v[i] * w_[i] * w_[i];
-  for (size_t c = 0; c < soc_.size(); ++c) {
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
     // W² x with W = η (2 v vᵀ − J), applied twice.
-    const int o = soc_[c].offset, k = soc_[c].dim;
     const double* w = w_.data() + o;
-    const double* vp = v.data() + o;
     double* op = out->data() + o;
-    SocApplyW(w, eta_[c], k, vp, op);
+    SocApplyW(w, eta_[c], k, v.data() + o, op);
     SocApplyW(w, eta_[c], k, op, op);
-  }
+  });
   for (size_t c = 0; c < psd_.size(); ++c) {
     // H(X) = Q X Q with Q = R Rᵀ.
     const Block& b = psd_[c];
@@ -420,15 +443,13 @@ void ConeSet::ApplyH(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
 void ConeSet::ApplyHinv(const Eigen::VectorXd& v, Eigen::VectorXd* out) const {
   out->head(zero_).setZero();
   for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = v[i] / (w_[i] * w_[i]);
-  for (size_t c = 0; c < soc_.size(); ++c) {
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
     // W⁻² x with W⁻¹ = η⁻¹ (2 J v vᵀ J − J), applied twice.
-    const int o = soc_[c].offset, k = soc_[c].dim;
     const double* w = w_.data() + o;
-    const double* vp = v.data() + o;
     double* op = out->data() + o;
-    SocApplyWinv(w, inv_eta_[c], k, vp, op);
+    SocApplyWinv(w, inv_eta_[c], k, v.data() + o, op);
     SocApplyWinv(w, inv_eta_[c], k, op, op);
-  }
+  });
   for (size_t c = 0; c < psd_.size(); ++c) {
     // H⁻¹(X) = T X T with T = R⁻ᵀ R⁻¹.
     const Block& b = psd_[c];
@@ -444,13 +465,15 @@ void ConeSet::JordanProduct(const Eigen::VectorXd& u, const Eigen::VectorXd& v,
                             Eigen::VectorXd* out) const {
   out->head(zero_).setZero();
   for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = u[i] * v[i];
-  for (const Block& b : soc_) {
-    const int o = b.offset, k = b.dim;
+  ForEachSecondOrder(soc_, [&](size_t, int o, auto k) {
+    const double* up = u.data() + o;
+    const double* vp = v.data() + o;
+    double* op = out->data() + o;
     double dot = 0.0;
-    for (int i = 0; i < k; ++i) dot += u[o + i] * v[o + i];
-    for (int i = 1; i < k; ++i) (*out)[o + i] = u[o] * v[o + i] + v[o] * u[o + i];
-    (*out)[o] = dot;
-  }
+    for (int i = 0; i < k; ++i) dot += up[i] * vp[i];
+    for (int i = 1; i < k; ++i) op[i] = up[0] * vp[i] + vp[0] * up[i];
+    op[0] = dot;
+  });
   for (size_t c = 0; c < psd_.size(); ++c) {
     const Block& b = psd_[c];
     PsdScaling& sc = psd_scaling_[c];
@@ -467,18 +490,19 @@ void ConeSet::LambdaSquared(Eigen::VectorXd* out) const { JordanProduct(lambda_,
 void ConeSet::LambdaDivide(const Eigen::VectorXd& r, Eigen::VectorXd* out) const {
   out->head(zero_).setZero();
   for (int i = zero_; i < zero_ + nonnegative_; ++i) (*out)[i] = r[i] / lambda_[i];
-  for (size_t c = 0; c < soc_.size(); ++c) {
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
     // L(λ) x = r with L(λ) = [λ₀ λ₁ᵀ; λ₁ λ₀ I]: x₀ = (λ₀ r₀ − λ₁ᵀ r₁) / ρ, x₁ = (r₁ − x₀ λ₁) / λ₀,
     // ρ = λ₀² − ‖λ₁‖².
-    const int o = soc_[c].offset, k = soc_[c].dim;
     const double* l = lambda_.data() + o;
+    const double* rp = r.data() + o;
+    double* op = out->data() + o;
     const double rho = lambda_residual_[c];
     double dot = 0.0;
-    for (int i = 1; i < k; ++i) dot += l[i] * r[o + i];
-    const double x0 = (l[0] * r[o] - dot) / rho;
-    for (int i = 1; i < k; ++i) (*out)[o + i] = (r[o + i] - x0 * l[i]) / l[0];
-    (*out)[o] = x0;
-  }
+    for (int i = 1; i < k; ++i) dot += l[i] * rp[i];
+    const double x0 = (l[0] * rp[0] - dot) / rho;
+    for (int i = 1; i < k; ++i) op[i] = (rp[i] - x0 * l[i]) / l[0];
+    op[0] = x0;
+  });
   for (size_t c = 0; c < psd_.size(); ++c) {
     // (Λ X + X Λ) / 2 = R  ⇔  X_ij = 2 R_ij / (λ_i + λ_j); svec scaling is entrywise.
     const Block& b = psd_[c];
@@ -495,8 +519,7 @@ double ConeSet::StepLength(const Eigen::VectorXd& d, double alpha_max) const {
   for (int i = zero_; i < zero_ + nonnegative_; ++i) {
     if (d[i] < 0.0) alpha = std::min(alpha, -lambda_[i] / d[i]);
   }
-  for (size_t c = 0; c < soc_.size(); ++c) {
-    const int o = soc_[c].offset, k = soc_[c].dim;
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
     const double* l = lambda_.data() + o;
     const double* dp = d.data() + o;
     double b_coef = l[0] * dp[0];
@@ -505,7 +528,7 @@ double ConeSet::StepLength(const Eigen::VectorXd& d, double alpha_max) const {
         std::min(alpha, FirstPositiveRoot(SocResidual(dp, k), 2.0 * b_coef, lambda_residual_[c]));
     // The residual t² − ‖x‖² is positive on −Q too: t must stay positive as well.
     if (dp[0] < 0.0) alpha = std::min(alpha, -l[0] / dp[0]);
-  }
+  });
   for (size_t c = 0; c < psd_.size(); ++c) {
     // Λ + α D ⪰ 0  ⇔  I + α Λ^{−1/2} D Λ^{−1/2} ⪰ 0.
     const Block& b = psd_[c];
@@ -528,21 +551,13 @@ void ConeSet::ScaleRowsWinvT(const Eigen::MatrixXd& A, Eigen::MatrixXd* G) const
     double* g = G->col(j).data() - zero_;
     for (int i = zero_; i < zero_ + nonnegative_; ++i) g[i] = a[i] / w_[i];
   }
-  // Cone by cone, so that each cone's scaling is loaded once for all columns.
-  for (size_t c = 0; c < soc_.size(); ++c) {
-    const int o = soc_[c].offset, k = soc_[c].dim;
+  // Cone by cone, so that each cone's scaling is loaded once for all columns (W⁻ᵀ = W⁻¹ there).
+  ForEachSecondOrder(soc_, [&](size_t c, int o, auto k) {
     const double* w = w_.data() + o;
-    const double inv_eta = inv_eta_[c];
-    const double two_w0 = 2.0 * w[0];
     const double* a = A.data() + o;
     double* g = G->data() + (o - zero_);
-    for (int j = 0; j < n; ++j, a += lda, g += ldg) {
-      double t = w[0] * a[0];
-      for (int i = 1; i < k; ++i) t -= w[i] * a[i];
-      g[0] = inv_eta * (two_w0 * t - a[0]);
-      for (int i = 1; i < k; ++i) g[i] = inv_eta * (-2.0 * w[i] * t + a[i]);
-    }
-  }
+    for (int j = 0; j < n; ++j, a += lda, g += ldg) SocApplyWinv(w, inv_eta_[c], k, a, g);
+  });
   for (int j = 0; j < n; ++j) {
     const double* a = A.col(j).data();
     double* g = G->col(j).data() - zero_;

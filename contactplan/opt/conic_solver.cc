@@ -50,6 +50,17 @@ bool AllFinite(const double* v, Eigen::Index size) {
   return true;
 }
 
+// True when every stored value of `a` (compressed or not) is finite.
+bool AllFinite(const Eigen::SparseMatrix<double>& a) {
+  for (Eigen::Index j = 0; j < a.outerSize(); ++j) {
+    const Eigen::Index begin = a.outerIndexPtr()[j];
+    const Eigen::Index count =
+        a.isCompressed() ? a.outerIndexPtr()[j + 1] - begin : a.innerNonZeroPtr()[j];
+    if (!AllFinite(a.valuePtr() + begin, count)) return false;
+  }
+  return true;
+}
+
 double InfNorm(const Eigen::VectorXd& v) { return v.size() ? v.lpNorm<Eigen::Infinity>() : 0.0; }
 
 bool SamePattern(const SpMat& a, const SpMat& b) {
@@ -110,11 +121,7 @@ void Validate(const ConicProblem& pr) {
   }
   Require(AllFinite(pr.c.data(), n), "c", "finite values");
   Require(AllFinite(pr.b.data(), m), "b", "finite values");
-  for (int j = 0; j < pr.A.outerSize(); ++j) {
-    for (SpMat::InnerIterator it(pr.A, j); it; ++it) {
-      Require(std::isfinite(it.value()), "A", "finite values");
-    }
-  }
+  Require(AllFinite(pr.A), "A", "finite values");
   for (int j = 0; j < pr.P.outerSize(); ++j) {
     for (SpMat::InnerIterator it(pr.P, j); it; ++it) {
       Require(std::isfinite(it.value()), "P", "finite values");
@@ -170,9 +177,12 @@ struct ConicSolver::Impl {
     int dst, src;
     double coef;
   };
-  std::vector<MapEntry> a_map;  // Internal A values = Σ coef · A values.
+  // Internal A values = Σ coef · A values (empty without rotated cones: the internal A is A).
+  std::vector<MapEntry> a_map;
 
-  // Equilibrated internal data: x = D x̂, s = E⁻¹ ŝ, y = E ŷ / cs.
+  // Equilibrated internal data: x = D x̂, s = E⁻¹ ŝ, y = E ŷ / cs. The dense path equilibrates
+  // (and solves with) the dense copies Pd (both triangles) and Ad; its Phat, Ahat keep the
+  // internal, unequilibrated values.
   SpMat Phat, Ahat;
   Eigen::VectorXd chat, bhat, b_int, D, E;
   double cs = 1.0;
@@ -220,6 +230,12 @@ struct ConicSolver::Impl {
   void BuildStructure(const ConicProblem& problem);
   void LoadValues();
   void Equilibrate();
+  // col_scale[j] = ‖column j of P‖∞ (P symmetric), then with `with_a` the maximum with
+  // ‖column j of A‖∞ and row_scale[i] = ‖row i of A‖∞, on the equilibrated data.
+  void DataInfNorms(bool with_a);
+  // P ← diag(col_scale) P diag(col_scale), A ← diag(row_scale) A diag(col_scale), each entry
+  // multiplied by the product of its two factors.
+  void ScaleData();
   // (a, b) ↦ ((a + b)/√2, (a − b)/√2) on the first two rows of every rotated cone, in each column
   // (its own inverse).
   void ApplyRotation(Eigen::Ref<Eigen::MatrixXd> v) const;
@@ -294,11 +310,10 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
 
   // Internal A = T A (T mixes the first two rows of each rotated cone): pattern = row union.
   a_map.clear();
-  a_map.reserve(static_cast<size_t>(orig.A.nonZeros()) * (rotated_rows.empty() ? 1 : 2));
   if (rotated_rows.empty()) {
     Ahat = orig.A;
-    for (int kk = 0; kk < static_cast<int>(orig.A.nonZeros()); ++kk) a_map.push_back({kk, kk, 1.0});
   } else {
+    a_map.reserve(2 * static_cast<size_t>(orig.A.nonZeros()));
     std::vector<int> pair_of(m, -1);  // Row → first row of its rotated pair.
     for (int r : rotated_rows) pair_of[r] = pair_of[r + 1] = r;
     struct Source {
@@ -385,71 +400,104 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
   kkt->Analyze(Phat, Ahat, cones);
 }
 
-void ConicSolver::Impl::Equilibrate() {
-  D.setOnes();
-  E.setOnes();
-  cs = 1.0;
+void ConicSolver::Impl::DataInfNorms(bool with_a) {
+  if (dense) {
+    // Column by column, and the rows of A as one column-wise sweep (vectorized).
+    for (int j = 0; j < n; ++j) {
+      double max_j = Pd.col(j).cwiseAbs().maxCoeff();
+      if (with_a && m > 0) max_j = std::max(max_j, Ad.col(j).cwiseAbs().maxCoeff());
+      col_scale[j] = max_j;
+    }
+    if (with_a && m > 0) {
+      row_scale.setZero();
+      for (int j = 0; j < n; ++j) row_scale = row_scale.cwiseMax(Ad.col(j).cwiseAbs());
+    }
+    return;
+  }
+  const double* pv = Phat.valuePtr();
+  const double* av = Ahat.valuePtr();
+  const int* pi = Phat.innerIndexPtr();
+  const int* po = Phat.outerIndexPtr();
+  const int* ai = Ahat.innerIndexPtr();
+  const int* ao = Ahat.outerIndexPtr();
+  col_scale.setZero();
+  if (with_a) row_scale.setZero();
+  // Column j's maximum is accumulated locally: P is upper triangular, so earlier columns never
+  // reach row j, and later ones update the value stored here.
+  for (int j = 0; j < n; ++j) {
+    double max_j = col_scale[j];
+    for (int k = po[j]; k < po[j + 1]; ++k) {
+      const double a = std::abs(pv[k]);
+      max_j = std::max(max_j, a);
+      if (pi[k] != j) col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
+    }
+    if (with_a) {
+      for (int k = ao[j]; k < ao[j + 1]; ++k) {
+        const double a = std::abs(av[k]);
+        max_j = std::max(max_j, a);
+        row_scale[ai[k]] = std::max(row_scale[ai[k]], a);
+      }
+    }
+    col_scale[j] = max_j;
+  }
+}
+
+void ConicSolver::Impl::ScaleData() {
+  if (dense) {
+    for (int j = 0; j < n; ++j) {
+      Pd.col(j).array() *= col_scale.array() * col_scale[j];
+      Ad.col(j).array() *= row_scale.array() * col_scale[j];
+    }
+    return;
+  }
   double* pv = Phat.valuePtr();
   double* av = Ahat.valuePtr();
   const int* pi = Phat.innerIndexPtr();
   const int* po = Phat.outerIndexPtr();
   const int* ai = Ahat.innerIndexPtr();
   const int* ao = Ahat.outerIndexPtr();
+  for (int j = 0; j < n; ++j) {
+    const double scale_j = col_scale[j];
+    for (int k = po[j]; k < po[j + 1]; ++k) pv[k] *= col_scale[pi[k]] * scale_j;
+    for (int k = ao[j]; k < ao[j + 1]; ++k) av[k] *= row_scale[ai[k]] * scale_j;
+  }
+}
+
+void ConicSolver::Impl::Equilibrate() {
+  D.setOnes();
+  E.setOnes();
+  cs = 1.0;
   const double lo = opt.equilibrate_min_scaling, hi = opt.equilibrate_max_scaling;
-  const auto clamp_inv_sqrt = [lo, hi](double norm) {
-    return norm > 0.0 ? std::clamp(1.0 / std::sqrt(norm), lo, hi) : 1.0;
+  // v ← min(max(1/√v, lo), hi) where v > 0, else 1 (vectorized).
+  const auto clamp_inv_sqrt = [lo, hi](Eigen::VectorXd* v) {
+    v->array() = (v->array() > 0.0).select(v->array().sqrt().inverse().max(lo).min(hi), 1.0);
   };
   for (int it = 0; opt.equilibrate && it < opt.equilibrate_iterations; ++it) {
-    col_scale.setZero();
-    row_scale.setZero();
-    // Column j's maximum is accumulated locally: P is upper triangular, so earlier columns never
-    // reach row j, and later ones update the value stored here.
-    for (int j = 0; j < n; ++j) {
-      double max_j = col_scale[j];
-      for (int k = po[j]; k < po[j + 1]; ++k) {
-        const double a = std::abs(pv[k]);
-        max_j = std::max(max_j, a);
-        if (pi[k] != j) col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
-      }
-      for (int k = ao[j]; k < ao[j + 1]; ++k) {
-        const double a = std::abs(av[k]);
-        max_j = std::max(max_j, a);
-        row_scale[ai[k]] = std::max(row_scale[ai[k]], a);
-      }
-      col_scale[j] = max_j;
-    }
-    for (int j = 0; j < n; ++j) col_scale[j] = clamp_inv_sqrt(col_scale[j]);
-    for (int i = 0; i < m; ++i) row_scale[i] = clamp_inv_sqrt(row_scale[i]);
+    DataInfNorms(true);
+    clamp_inv_sqrt(&col_scale);
+    clamp_inv_sqrt(&row_scale);
     // One scale per second-order / PSD cone keeps the cone invariant.
     for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
       for (const ConeSet::Block& b : *blocks) {
         row_scale.segment(b.offset, b.dim).setConstant(row_scale.segment(b.offset, b.dim).mean());
       }
     }
-    for (int j = 0; j < n; ++j) {
-      const double scale_j = col_scale[j];
-      for (int k = po[j]; k < po[j + 1]; ++k) pv[k] *= col_scale[pi[k]] * scale_j;
-      for (int k = ao[j]; k < ao[j + 1]; ++k) av[k] *= row_scale[ai[k]] * scale_j;
-    }
+    ScaleData();
     D.array() *= col_scale.array();
     E.array() *= row_scale.array();
   }
   chat.array() = D.array() * orig.c.array();
   bhat.array() = E.array() * b_int.array();
   if (opt.equilibrate && n > 0) {
-    col_scale.setZero();
-    for (int j = 0; j < n; ++j) {
-      double max_j = col_scale[j];
-      for (int k = po[j]; k < po[j + 1]; ++k) {
-        const double a = std::abs(pv[k]);
-        max_j = std::max(max_j, a);
-        if (pi[k] != j) col_scale[pi[k]] = std::max(col_scale[pi[k]], a);
-      }
-      col_scale[j] = max_j;
-    }
+    DataInfNorms(false);
     const double scale = std::max(col_scale.mean(), InfNorm(chat));
     cs = scale > 0.0 ? std::clamp(1.0 / scale, lo, hi) : 1.0;
-    for (int k = 0; k < Phat.nonZeros(); ++k) pv[k] *= cs;
+    if (dense) {
+      Pd *= cs;
+    } else {
+      double* pv = Phat.valuePtr();
+      for (int k = 0; k < Phat.nonZeros(); ++k) pv[k] *= cs;
+    }
     chat *= cs;
   }
 }
@@ -457,13 +505,16 @@ void ConicSolver::Impl::Equilibrate() {
 void ConicSolver::Impl::LoadValues() {
   std::copy(orig.P.valuePtr(), orig.P.valuePtr() + orig.P.nonZeros(), Phat.valuePtr());
   double* av = Ahat.valuePtr();
-  std::fill(av, av + Ahat.nonZeros(), 0.0);
-  for (const MapEntry& e : a_map) av[e.dst] += e.coef * orig.A.valuePtr()[e.src];
+  if (rotated_rows.empty()) {
+    std::copy(orig.A.valuePtr(), orig.A.valuePtr() + orig.A.nonZeros(), av);
+  } else {
+    std::fill(av, av + Ahat.nonZeros(), 0.0);
+    for (const MapEntry& e : a_map) av[e.dst] += e.coef * orig.A.valuePtr()[e.src];
+  }
   b_int = orig.b;
   ApplyRotation(b_int);
   norm_b = InfNorm(b_int);
   norm_c = InfNorm(orig.c);
-  Equilibrate();
   if (dense) {
     Pd.setZero();
     for (int j = 0; j < n; ++j) {
@@ -477,6 +528,7 @@ void ConicSolver::Impl::LoadValues() {
       for (SpMat::InnerIterator it(Ahat, j); it; ++it) Ad(it.row(), j) = it.value();
     }
   }
+  Equilibrate();
   reg.static_delta = opt.static_regularization;
   reg.dynamic_eps = opt.dynamic_regularization_eps;
   reg.dynamic_delta = opt.dynamic_regularization_delta;

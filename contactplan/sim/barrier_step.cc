@@ -219,10 +219,15 @@ void SolveCholeskyTransposed(const Eigen::MatrixXd& M, const std::vector<int>& l
   FindFactorRows(last, row_start, row_columns);
   const int k = static_cast<int>(Xt->rows());
   int row = 0;
-  for (; row + 12 <= k; row += 12)
+  for (; row + 12 <= k; row += 12) {
     SolveCholeskyRows<12>(M, last, *row_start, *row_columns, row, Xt);
-  for (; row + 4 <= k; row += 4) SolveCholeskyRows<4>(M, last, *row_start, *row_columns, row, Xt);
-  for (; row + 2 <= k; row += 2) SolveCholeskyRows<2>(M, last, *row_start, *row_columns, row, Xt);
+  }
+  for (; row + 4 <= k; row += 4) {
+    SolveCholeskyRows<4>(M, last, *row_start, *row_columns, row, Xt);
+  }
+  for (; row + 2 <= k; row += 2) {
+    SolveCholeskyRows<2>(M, last, *row_start, *row_columns, row, Xt);
+  }
   if (row < k) SolveCholeskyRows<1>(M, last, *row_start, *row_columns, row, Xt);
 }
 
@@ -960,6 +965,8 @@ std::string BarrierResult::Summary() const {
 void SolveBarrierStep(const StepProblem& problem, const BarrierOptions& options,
                       BarrierWorkspace* workspace, BarrierResult* result,
                       const Eigen::VectorXd* v_guess) {
+  // A call that throws leaves no converged solve behind for the derivatives.
+  workspace->buffers().converged = false;
   ValidateStepProblem(problem, options.check_entries);
   ValidateOptions(options);
   if (v_guess != nullptr) {

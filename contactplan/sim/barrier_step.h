@@ -77,11 +77,12 @@ struct BarrierOptions {
   int max_line_search_steps = 30;       // Backtracking steps per Newton step, ≥ 1.
   ContinuationMode continuation = ContinuationMode::kOnStall;
   double phase1_tol = 1e-9;  // Phase 1 reports infeasible below this margin (> 0).
-  // Validate every entry of the problem (finite, Q symmetric) and, in the derivatives that follow
-  // on the same workspace, of the tangent: O(size) scans that a caller building both from
-  // validated inputs (CqdcSimulator) may skip. Sizes and options are always checked; an unchecked
-  // non-finite entry of τ, φ, Jc or μ ends the solve in kNumericalFailure, one of Q in the
-  // io::InputError of its positive-definiteness check.
+  // Validate every entry of τ, Q, Jc and φ (finite, Q symmetric) and, in the derivatives that
+  // follow on the same workspace, of the tangent: O(size) scans that a caller building both from
+  // validated inputs (CqdcSimulator) may skip. Sizes, μ and the options are always checked. The
+  // caller then guarantees a symmetric Q; a non-finite entry of τ, φ or Jc ends the solve in a
+  // failure status (kNumericalFailure or kInfeasibleStart), one of Q in the io::InputError of its
+  // positive-definiteness check.
   bool check_entries = true;
 };
 

@@ -53,7 +53,9 @@ struct CqdcOptions {
   // bit for bit), so it is off by default; randomized smoothing always turns it off, so that its
   // samples stay bit-identical for any thread count.
   bool warm_start = false;
-  BarrierOptions barrier;  // Smoothed mode: κ, cone form, Newton caps.
+  // Smoothed mode: κ, cone form, Newton caps (the simulator turns check_entries off: it builds
+  // each step problem from checked q and u).
+  BarrierOptions barrier;
   ExactStepOptions exact;  // Exact mode: cone form, conic-solver options.
 
   // The task's sim section: mode, cone, κ, mass_scale.

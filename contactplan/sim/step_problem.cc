@@ -41,6 +41,8 @@ void ValidateStepProblem(const StepProblem& problem, bool check_entries) {
       });
   Require(problem.mu.size() == n_c, "mu",
           [&] { return std::to_string(n_c) + " entries (one per contact)"; });
+  Require(AllFinite(problem.mu) && (n_c == 0 || problem.mu.minCoeff() > 0.0), "mu",
+          "finite positive friction coefficients");
   Require(std::isfinite(problem.h) && problem.h > 0.0, "h", "a finite positive time step");
   if (!check_entries) return;
   Require(AllFinite(problem.tau), "tau", "finite entries");
@@ -58,8 +60,6 @@ void ValidateStepProblem(const StepProblem& problem, bool check_entries) {
       "Q", "a symmetric matrix");
   Require(AllFinite(problem.Jc), "Jc", "finite entries");
   Require(AllFinite(problem.phi), "phi", "finite entries");
-  Require(AllFinite(problem.mu) && (n_c == 0 || problem.mu.minCoeff() > 0.0), "mu",
-          "finite positive friction coefficients");
 }
 
 void BuildIcecreamCones(const StepProblem& problem, Eigen::MatrixXd* J, Eigen::VectorXd* e) {

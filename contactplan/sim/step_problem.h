@@ -61,8 +61,8 @@ struct StepProblem {
 // Throws io::InputError (field named "Q", "tau", "Jc", "phi", "mu", "h" or "tangent_dim") unless
 // the sizes agree, every entry is finite, Q is symmetric (to Eigen's dummy precision, relative),
 // μ_i > 0, h > 0 and d ∈ {1, 2}. Positive definiteness of Q is checked by the solvers. With
-// `check_entries` false only the sizes, d and h are checked (O(1)): for callers that build the
-// problem from validated inputs (BarrierOptions::check_entries).
+// `check_entries` false the entries of τ, Q, Jc and φ are not scanned (finite, Q symmetric): for
+// callers that build them from validated inputs (BarrierOptions::check_entries).
 void ValidateStepProblem(const StepProblem& problem, bool check_entries = true);
 
 // The icecream form stacked over contacts: J (n_c (1 + d) × n_v, block i = J_i) and e (block i =

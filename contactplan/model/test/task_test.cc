@@ -189,6 +189,8 @@ TEST_F(TaskTest, IntegrateJacobiansMatchFiniteDifferences) {
   }
 }
 
+// The full Jacobians (checked against finite differences above) are block diagonal: each object's
+// blocks are ObjectJacobians', the robot's D_q = E = E⁺ = I and D_v = dt I.
 TEST_F(TaskTest, ObjectJacobiansAreTheObjectBlocksOfTheFullJacobians) {
   const auto model = Model::Load(ParseTaskFile(Write("task.yaml", kTask)));
   Eigen::VectorXd q = model->q_start();

@@ -86,7 +86,7 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
     throw io::InputError(task.file, e.field(), e.expected());
   }
   if (!(solver_tolerance > 0) || !(solver_tolerance < 1)) {
-    throw io::InputError(task.file, "planner.solver_tolerance", "a tolerance in (0, 1)");
+    reader.Fail(task.planner["solver_tolerance"], "solver_tolerance", "a tolerance in (0, 1)");
   }
   t.solver.tol_gap_abs = t.solver.tol_gap_rel = t.solver.tol_feas = solver_tolerance;
   if (iterations_per_step < 1) {

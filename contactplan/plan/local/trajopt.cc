@@ -269,7 +269,8 @@ double TrajectoryOptimizer::Cost(const std::vector<Eigen::VectorXd>& q,
 }
 
 const opt::SolveResult& TrajectoryOptimizer::SolveSubproblem(const opt::ConicProblem& problem,
-                                                             double time_limit_s, bool warm) {
+                                                             double time_limit_s, bool warm,
+                                                             int* iterations) {
   if (conic_.HasStructure(problem)) {
     conic_.UpdateData(problem);
     conic_.set_time_limit_s(time_limit_s);
@@ -279,14 +280,23 @@ const opt::SolveResult& TrajectoryOptimizer::SolveSubproblem(const opt::ConicPro
     conic_.Setup(problem, solver);
     warm = false;
   }
+  *iterations = 0;
   if (warm && options_.warm_start) {
     warm_x_ = conic_.result().x;
     warm_s_ = conic_.result().s;
     warm_y_ = conic_.result().y;
     const opt::SolveResult& solution = conic_.Solve(warm_x_, warm_s_, warm_y_);
-    if (solution.status == opt::SolveStatus::kSolved) return solution;
+    *iterations = solution.iterations;
+    if (solution.status == opt::SolveStatus::kSolved ||
+        solution.status == opt::SolveStatus::kTimeLimit) {
+      return solution;
+    }
+    // The cold retry gets what is left of the time limit.
+    conic_.set_time_limit_s(std::max(0.0, time_limit_s - solution.solve_time_s));
   }
-  return conic_.Solve();
+  const opt::SolveResult& solution = conic_.Solve();
+  *iterations += solution.iterations;
+  return solution;
 }
 
 TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen::VectorXd& u_prev,
@@ -351,11 +361,11 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
         *model_, goal_, options_, models, result.q, result.u, u_prev, epsilon, &P_cost, &c_cost);
     const double time_limit_s = std::max(
         1e-3, std::min(options_.solver.time_limit_s, options_.time_limit_s - SecondsSince(start)));
-    const opt::SolveResult& solution = SolveSubproblem(problem, time_limit_s, warm_available);
+    const opt::SolveResult& solution =
+        SolveSubproblem(problem, time_limit_s, warm_available, &iteration.solver_iterations);
     warm_available = solution.status == opt::SolveStatus::kSolved;
     iteration.solve_time_s = SecondsSince(phase);
     iteration.solver_status = opt::ToString(solution.status);
-    iteration.solver_iterations = solution.iterations;
     iteration.candidate_cost = std::numeric_limits<double>::quiet_NaN();
     if (solution.status != opt::SolveStatus::kSolved) {
       epsilon *= options_.shrink_factor;

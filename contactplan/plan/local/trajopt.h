@@ -73,7 +73,7 @@ struct TrajoptOptions {
   sim::RandomizedOptions randomized;  // kRandomized: samples, σ, seed, threads.
   opt::SolverOptions solver;          // The conic subproblem (its own caps and status).
   // Start each subproblem's interior-point solve from the previous iteration's solution (same
-  // cones and patterns; a warm solve that fails is repeated cold).
+  // cones and patterns; a warm solve that fails other than by the time limit is repeated cold).
   bool warm_start = true;
 };
 
@@ -147,9 +147,11 @@ class TrajectoryOptimizer {
  private:
   double KappaAt(int iteration) const;
   // Solves `problem` on conic_ (UpdateData when it keeps conic_'s structure, else Setup), warm
-  // from conic_'s last solution when `warm`, the structure is kept and options_.warm_start.
+  // from conic_'s last solution when `warm`, the structure is kept and options_.warm_start; a
+  // warm solve that fails other than by the time limit is repeated cold in the time left.
+  // *iterations: the interior-point iterations of both attempts.
   const opt::SolveResult& SolveSubproblem(const opt::ConicProblem& problem, double time_limit_s,
-                                          bool warm);
+                                          bool warm, int* iterations);
 
   std::shared_ptr<const model::Model> model_;
   TrajoptOptions options_;

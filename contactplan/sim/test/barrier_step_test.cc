@@ -547,6 +547,14 @@ TEST(BarrierStep, DerivativesNeedAConvergedSolveOnTheWorkspace) {
   EXPECT_FALSE(ComputeBarrierStepDerivatives(p, tangent, &workspace, &derivatives));
   SolveOrDie(p, AccurateOptions(ConeModel::kPyramid), &workspace);
   EXPECT_TRUE(ComputeBarrierStepDerivatives(p, tangent, &workspace, &derivatives));
+  // A solve that throws on bad input leaves no converged solve behind.
+  StepProblem bad = p;
+  bad.h = 0.0;
+  BarrierResult ignored;
+  EXPECT_THROW(SolveBarrierStep(bad, AccurateOptions(ConeModel::kPyramid), &workspace, &ignored),
+               io::InputError);
+  EXPECT_FALSE(ComputeBarrierStepDerivatives(p, tangent, &workspace, &derivatives));
+  SolveOrDie(p, AccurateOptions(ConeModel::kPyramid), &workspace);
   tangent.dphi.resize(3, 4);
   EXPECT_THROW(ComputeBarrierStepDerivatives(p, tangent, &workspace, &derivatives), io::InputError);
 }
@@ -587,14 +595,14 @@ TEST(BarrierStep, BadInputIsAnInputErrorNamingTheField) {
                    [](StepProblem*, BarrierOptions* o) { o->armijo_fraction = 0.5; });
 }
 
-// With BarrierOptions::check_entries off, sizes are still checked, a non-finite entry of τ, φ, Jc
-// or μ ends the solve with a failure status (no exception, no converged step), and one of Q the
+// With BarrierOptions::check_entries off, sizes and μ are still checked, a non-finite entry of τ, φ
+// or Jc ends the solve with a failure status (no exception, no converged step), and one of Q the
 // positive-definiteness check's InputError.
 TEST(BarrierStep, UncheckedNonFiniteEntriesEndInAFailureStatus) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const std::vector<std::function<void(StepProblem*)>> mutations = {
       [&](StepProblem* p) { p->tau(1) = nan; }, [&](StepProblem* p) { p->phi(0) = nan; },
-      [&](StepProblem* p) { p->Jc(2, 1) = nan; }, [&](StepProblem* p) { p->mu(0) = nan; }};
+      [&](StepProblem* p) { p->Jc(2, 1) = nan; }};
   BarrierOptions options;
   options.check_entries = false;
   for (size_t k = 0; k < mutations.size(); ++k) {
@@ -609,6 +617,9 @@ TEST(BarrierStep, UncheckedNonFiniteEntriesEndInAFailureStatus) {
   BarrierWorkspace workspace;
   BarrierResult result;
   p.Q(1, 1) = nan;
+  EXPECT_THROW(SolveBarrierStep(p, options, &workspace, &result), io::InputError);
+  p = RandomStepProblem(4, 2, 2, 71);
+  p.mu(0) = nan;
   EXPECT_THROW(SolveBarrierStep(p, options, &workspace, &result), io::InputError);
   p = RandomStepProblem(4, 2, 2, 71);
   p.Jc.conservativeResize(5, 4);

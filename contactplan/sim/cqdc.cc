@@ -102,7 +102,8 @@ CqdcSimulator::CqdcSimulator(std::shared_ptr<const model::Model> model,
   frozen_objects_ = options_.mass_scale == 0.0;
   options_.exact.warm_start = options_.warm_start;
   // Each StepProblem is built from the checked q and u (Step) and the model: the barrier step's
-  // O(size) entry scans would repeat those checks (a non-finite entry still ends in a status).
+  // O(size) entry scans would repeat those checks (a non-finite entry still ends in a failure
+  // status, BarrierOptions::check_entries).
   options_.barrier.check_entries = false;
   const int nv = model_->nv(), nq = model_->nq(), nr = model_->nq_r();
   num_decision_ = frozen_objects_ ? nr : nv;

@@ -37,6 +37,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
                                    ? options.task
                                    : options.goals_dir + "/" + options.task + ".yaml";
   const plan::GoalSet set = plan::ParseGoalSet(set_path);
+  const plan::PlantKind plant = plan::ParsePlantKind(options.plant, "--plant");
   std::vector<plan::LocalModelKind> kinds;
   for (const std::string& name : options.models) {
     kinds.push_back(plan::ParseLocalModelKind(name, "--model"));
@@ -53,14 +54,14 @@ int RunMpcBench(const MpcBenchOptions& options) {
 
   for (plan::LocalModelKind kind : kinds) {
     std::vector<double> position, orientation, step_ms;
-    int successes = 0;
+    int successes = 0, plant_successes = 0;
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < options.goals; ++i) {
       std::vector<std::string> overrides = options.overrides;
       overrides.insert(overrides.end(), goals[static_cast<size_t>(i)].begin(),
                        goals[static_cast<size_t>(i)].end());
       overrides.push_back(std::string("planner.model=") + plan::ToString(kind));
-      overrides.push_back("planner.plant=mujoco");
+      overrides.push_back(std::string("planner.plant=") + plan::ToString(plant));
       const auto model = model::Model::Load(model::ParseTaskFile(set.task_file, overrides));
       plan::LocalPlanOptions plan_options;
       plan_options.planner = plan::PlannerKind::kMpc;
@@ -73,6 +74,8 @@ int RunMpcBench(const MpcBenchOptions& options) {
       }
       const plan::Validation& validation = result.validation;
       successes += validation.success ? 1 : 0;
+      const bool reached = result.mpc->status == plan::MpcStatus::kGoalReached;
+      plant_successes += reached ? 1 : 0;
       position.push_back(validation.error.position_m);
       orientation.push_back(validation.error.orientation_deg);
       const double elapsed =
@@ -80,23 +83,34 @@ int RunMpcBench(const MpcBenchOptions& options) {
       std::cerr << "bench mpc " << plan::ToString(kind) << ": goal " << i + 1 << "/"
                 << options.goals << " " << (validation.success ? "success" : "failure") << " ("
                 << validation.error.position_m << " m, " << validation.error.orientation_deg
-                << " deg)  elapsed " << elapsed << " s\n";
+                << " deg; " << plan::ToString(plant)
+                << " plant: " << plan::ToString(result.mpc->status) << " after "
+                << result.mpc->steps.size() << " steps)  elapsed " << elapsed
+                << " s\n  repeat: contactplan plan '" << set.task_file
+                << "' --planner mpc --settle " << kSettleTime;
+      // In the order this run applied them: the user's --set, the goal's, the model and plant.
+      for (const std::string& o : overrides) std::cerr << " --set '" << o << "'";
+      std::cerr << "\n";
     }
-    const nlohmann::json row = {{"task", base->task().name},
-                                {"model", plan::ToString(kind)},
-                                {"goals", options.goals},
-                                {"seed", options.seed},
-                                {"success_rate", static_cast<double>(successes) / options.goals},
-                                {"median_position_error_m", Quantile(position, 0.5)},
-                                {"p90_position_error_m", Quantile(position, 0.9)},
-                                {"median_orientation_error_deg", Quantile(orientation, 0.5)},
-                                {"p90_orientation_error_deg", Quantile(orientation, 0.9)},
-                                {"median_step_ms", Quantile(step_ms, 0.5)}};
+    const nlohmann::json row = {
+        {"task", base->task().name},
+        {"model", plan::ToString(kind)},
+        {"goals", options.goals},
+        {"seed", options.seed},
+        {"plant", plan::ToString(plant)},
+        {"success_rate", static_cast<double>(successes) / options.goals},
+        {"plant_success_rate", static_cast<double>(plant_successes) / options.goals},
+        {"median_position_error_m", Quantile(position, 0.5)},
+        {"p90_position_error_m", Quantile(position, 0.9)},
+        {"median_orientation_error_deg", Quantile(orientation, 0.5)},
+        {"p90_orientation_error_deg", Quantile(orientation, 0.9)},
+        {"median_step_ms", Quantile(step_ms, 0.5)}};
     if (options.json) {
       std::cout << row.dump() << std::endl;
     } else {
       std::cout << std::left << std::setw(16) << row["model"].get<std::string>() << " success "
-                << row["success_rate"].get<double>() << "  position median/p90 "
+                << row["success_rate"].get<double>() << " (on the " << plan::ToString(plant)
+                << " plant " << row["plant_success_rate"].get<double>() << ")  position median/p90 "
                 << row["median_position_error_m"].get<double>() << " / "
                 << row["p90_position_error_m"].get<double>() << " m  orientation median/p90 "
                 << row["median_orientation_error_deg"].get<double>() << " / "

@@ -1,5 +1,13 @@
 // apps/bench_mpc.h — `contactplan bench mpc`: MPC on a goal set, executed in MuJoCo, for each local
 // model (the motion set and its ablations), same goals.
+//
+// Row per model: `success_rate` is the MuJoCo validation's (the executed inputs from the start,
+// then the settle time; validation.h), `plant_success_rate` the share of runs whose MPC held the
+// goal on its own plant (MpcStatus::kGoalReached). With `--plant mujoco` (the default, the plant
+// the benchmark reports on) both judge the same MuJoCo execution; with `--plant cqdc` the second
+// tells whether the planner reaches the goal in its own model, the first whether those inputs
+// also work in MuJoCo. Per goal, stderr gets the outcome and a `contactplan plan` command that
+// repeats that run.
 #pragma once
 
 #include <string>
@@ -14,6 +22,7 @@ struct MpcBenchOptions {
   int seed = 0;
   std::vector<std::string> models;     // Empty: all four.
   std::vector<std::string> overrides;  // --set on the task.
+  std::string plant = "mujoco";        // MPC plant: mujoco or cqdc.
   bool json = false;
 };
 

@@ -23,6 +23,7 @@ struct ConicArgs {
   bool json = false;
   double tol = 1e-8;
   int max_iterations = opt::SolverOptions().max_iterations;
+  bool verbose = false;
 };
 
 bool EndsWith(const std::string& text, const std::string& suffix) {
@@ -47,6 +48,7 @@ int RunConic(const ConicArgs& args) {
   opt::SolverOptions options;
   options.tol_gap_abs = options.tol_gap_rel = options.tol_feas = options.tol_infeas = args.tol;
   options.max_iterations = args.max_iterations;
+  options.verbosity = args.verbose ? 1 : 0;
   const opt::SolveResult result = opt::Solve(problem, options);
 
   if (args.json) {
@@ -100,6 +102,7 @@ void RegisterConicCommands(CLI::App* app, int* exit_code) {
   conic->add_option("--max-iter", args->max_iterations, "Interior-point iteration limit")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
+  conic->add_flag("--verbose", args->verbose, "One line per interior-point iteration on stderr");
   conic->callback(
       [args, exit_code]() { *exit_code = RunCommand([&]() { return RunConic(*args); }); });
 

@@ -351,6 +351,10 @@ void RegisterPlanCommands(CLI::App* app, int* exit_code) {
   bench->add_option("--seed", bench_args->seed, "Goal-set seed")->capture_default_str();
   bench->add_option("--model", bench_args->models, "Local model (repeatable; default: all four)");
   bench->add_option("--set", bench_args->overrides, "Task override key.path=value (repeatable)");
+  bench
+      ->add_option("--plant", bench_args->plant,
+                   "MPC plant: mujoco (reported) or cqdc (the planner's own model)")
+      ->capture_default_str();
   bench->add_option("--goals-dir", bench_args->goals_dir, "Directory of goal-set files")
       ->capture_default_str();
   bench->add_flag("--json", bench_args->json, "Print one JSON row per model");

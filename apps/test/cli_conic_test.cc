@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "apps/test/cli_runner.h"
@@ -58,6 +59,38 @@ TEST_F(CliConicTest, TextOutputNamesStatusObjectivesGapIterationsAndTime) {
   for (const char* word : {"status      solved", "primal", "dual", "gap", "iterations", "time"}) {
     EXPECT_NE(run.output.find(word), std::string::npos) << word << " in\n" << run.output;
   }
+}
+
+TEST_F(CliConicTest, VerbosePrintsOneLinePerIterationEndingAtTheOptimum) {
+  const std::string file = Write("tiny.dat-s", kTinySdp);
+  const CliRun quiet = RunCli("conic " + file);
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_EQ(quiet.output.find("iter "), std::string::npos) << quiet.output;
+  const CliRun run = RunCli("conic --verbose " + file);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const size_t header = run.output.find("iter ");
+  ASSERT_NE(header, std::string::npos) << run.output;
+  // Lines "k primal dual gap pres dres tau/kappa step" after the header, k = 0, 1, …
+  std::istringstream lines(run.output.substr(header));
+  std::string line;
+  std::getline(lines, line);
+  int count = 0, last = -1;
+  double primal = 0.0, dual = 0.0;
+  while (std::getline(lines, line)) {
+    std::istringstream fields(line);
+    int k;
+    if (!(fields >> k >> primal >> dual)) break;
+    EXPECT_EQ(k, last + 1) << line;
+    last = k;
+    ++count;
+  }
+  const size_t at = run.output.find("iterations  ");
+  ASSERT_NE(at, std::string::npos) << run.output;
+  const int iterations = std::stoi(run.output.substr(at + 12));
+  EXPECT_EQ(count, iterations + 1) << run.output;  // The starting point is line 0.
+  // The last line is at the optimum x = 1 of min x s.t. [[x, 1], [1, x]] ⪰ 0.
+  EXPECT_NEAR(primal, 1.0, 1e-6);
+  EXPECT_NEAR(dual, 1.0, 1e-6);
 }
 
 TEST_F(CliConicTest, InfeasibleJsonProblemExitsOne) {

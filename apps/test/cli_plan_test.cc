@@ -7,11 +7,23 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "apps/test/cli_runner.h"
 
 namespace {
+
+// The JSON object that starts at the first line of `output` beginning with "{".
+nlohmann::json FirstJsonLine(const std::string& output) {
+  std::istringstream lines(output);
+  std::string line;
+  while (std::getline(lines, line)) {
+    if (!line.empty() && line[0] == '{') return nlohmann::json::parse(line);
+  }
+  return nullptr;
+}
 
 // Exit code of `contactplan ARGS` (its output is not needed here).
 int RunCliExitCode(const std::string& args) {
@@ -109,6 +121,68 @@ TEST_F(CliPlanTest, UnknownPlannerOptionIsBadInput) {
   EXPECT_EQ(
       RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.solver_tolerance=0"), 2);
   EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.warm_start=7"), 2);
+}
+
+TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
+  // On the CQDC plant, so that the plant and the MuJoCo verdicts are separate numbers.
+  const contactplan::cli::test::CliRun bench = contactplan::cli::test::RunCli(
+      "bench mpc --task planar_hand_ball --goals 2 --seed 5 --model motion_set --plant cqdc "
+      "--json");
+  ASSERT_EQ(bench.exit_code, 0) << bench.output;
+  const nlohmann::json row = FirstJsonLine(bench.output);
+  ASSERT_TRUE(row.is_object()) << bench.output;
+  EXPECT_EQ(row["plant"], "cqdc");
+  struct Goal {
+    bool success;
+    double position_m, orientation_deg;
+    std::string status, repeat;
+  };
+  std::vector<Goal> goals;
+  std::istringstream lines(bench.output);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const size_t outcome = line.find(": goal ");
+    if (line.rfind("bench mpc motion_set", 0) == 0 && outcome != std::string::npos) {
+      Goal goal;
+      goal.success = line.find(" success (") != std::string::npos;
+      const size_t open = line.find('(');
+      goal.position_m = std::stod(line.substr(open + 1));
+      goal.orientation_deg = std::stod(line.substr(line.find(" m, ", open) + 4));
+      const size_t status = line.find("plant: ") + 7;
+      goal.status = line.substr(status, line.find(' ', status) - status);
+      goals.push_back(goal);
+    }
+    const std::string prefix = "  repeat: contactplan ";
+    if (line.rfind(prefix, 0) == 0 && !goals.empty())
+      goals.back().repeat = line.substr(prefix.size());
+  }
+  ASSERT_EQ(goals.size(), 2u) << bench.output;
+  int successes = 0, reached = 0;
+  for (const Goal& goal : goals) {
+    ASSERT_FALSE(goal.repeat.empty()) << bench.output;
+    const contactplan::cli::test::CliRun run =
+        contactplan::cli::test::RunCli(goal.repeat + " --json");
+    EXPECT_EQ(run.exit_code, goal.success ? 0 : 1) << run.output;
+    const nlohmann::json result = FirstJsonLine(run.output);
+    ASSERT_TRUE(result.is_object()) << run.output;
+    EXPECT_EQ(result["plant"], "cqdc");
+    EXPECT_EQ(result["status"], goal.status);
+    EXPECT_EQ(result["validation"]["success"].get<bool>(), goal.success);
+    // The goal line prints six significant digits.
+    EXPECT_NEAR(result["validation"]["position_error_m"].get<double>(), goal.position_m,
+                1e-5 * goal.position_m + 1e-12);
+    EXPECT_NEAR(result["validation"]["orientation_error_deg"].get<double>(), goal.orientation_deg,
+                1e-5 * goal.orientation_deg + 1e-12);
+    successes += goal.success ? 1 : 0;
+    reached += goal.status == "goal_reached" ? 1 : 0;
+  }
+  EXPECT_DOUBLE_EQ(row["success_rate"].get<double>(), successes / 2.0);
+  EXPECT_DOUBLE_EQ(row["plant_success_rate"].get<double>(), reached / 2.0);
+}
+
+TEST(CliBenchMpcTest, UnknownPlantOrModelIsBadInput) {
+  EXPECT_EQ(RunCliExitCode("bench mpc --task planar_hand_ball --goals 1 --plant drake"), 2);
+  EXPECT_EQ(RunCliExitCode("bench mpc --task planar_hand_ball --goals 1 --model taylor"), 2);
 }
 
 }  // namespace

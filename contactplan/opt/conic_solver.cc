@@ -1054,6 +1054,10 @@ const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
     // Anything but a solution or the time limit: start over with the embedding, which detects
     // infeasibility.
     embedding = status != SolveStatus::kSolved && status != SolveStatus::kTimeLimit;
+    if (embedding && opt.verbosity > 0) {
+      std::fprintf(stderr, "infeasible method ended (%s); homogeneous embedding from its start\n",
+                   ToString(status));
+    }
   }
   if (embedding) {
     if (warm) {

@@ -135,7 +135,8 @@ struct SolverOptions {
   double time_limit_s = 60.0;  // Wall time of one Solve before kTimeLimit (checked after the
                                // factorization and after each step of an iteration).
   int verbosity = 0;           // 0: silent; 1: one line per iteration on stderr (infeasible
-                               // method: τ/κ column = α_d, step = α_p).
+                               // method: τ/κ column = α_d, step = α_p), numbered from 0 by
+                               // each method, with a line where the embedding takes over.
 
   bool equilibrate = true;                // Ruiz equilibration of [P Aᵀ; A 0] and cost scaling.
   int equilibrate_iterations = 10;        // Ruiz passes.

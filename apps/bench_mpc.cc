@@ -46,7 +46,10 @@ int RunMpcBench(const MpcBenchOptions& options) {
     kinds = {plan::LocalModelKind::kMotionSet, plan::LocalModelKind::kExactTaylor,
              plan::LocalModelKind::kSmoothedTaylor, plan::LocalModelKind::kRandomized};
   }
-  const auto base = model::Model::Load(model::ParseTaskFile(set.task_file, options.overrides));
+  // The goal set's task overrides, then the user's.
+  std::vector<std::string> task_overrides = set.task_overrides;
+  task_overrides.insert(task_overrides.end(), options.overrides.begin(), options.overrides.end());
+  const auto base = model::Model::Load(model::ParseTaskFile(set.task_file, task_overrides));
   std::vector<std::vector<std::string>> goals;
   for (int i = 0; i < options.goals; ++i) {
     goals.push_back(plan::GoalOverrides(set, *base, static_cast<uint64_t>(options.seed), i));
@@ -57,7 +60,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
     int successes = 0, plant_successes = 0;
     const auto start = std::chrono::steady_clock::now();
     for (int i = 0; i < options.goals; ++i) {
-      std::vector<std::string> overrides = options.overrides;
+      std::vector<std::string> overrides = task_overrides;
       overrides.insert(overrides.end(), goals[static_cast<size_t>(i)].begin(),
                        goals[static_cast<size_t>(i)].end());
       overrides.push_back(std::string("planner.model=") + plan::ToString(kind));
@@ -88,7 +91,8 @@ int RunMpcBench(const MpcBenchOptions& options) {
                 << result.mpc->steps.size() << " steps)  elapsed " << elapsed
                 << " s\n  repeat: contactplan plan '" << set.task_file
                 << "' --planner mpc --settle " << kSettleTime;
-      // In the order this run applied them: the user's --set, the goal's, the model and plant.
+      // In the order this run applied them: the goal set's, the user's --set, the goal's, the
+      // model and the plant.
       for (const std::string& o : overrides) std::cerr << " --set '" << o << "'";
       std::cerr << "\n";
     }

@@ -49,11 +49,10 @@ GoalSet ParseGoalSet(const std::string& path) {
   if (!root.IsMap()) fail(root, "file", "a mapping");
   for (const auto& entry : root) {
     const std::string key = entry.first.as<std::string>();
-    if (key != "task" && key != "generator" && key != "position_radius_m" &&
+    if (key != "task" && key != "set" && key != "generator" && key != "position_radius_m" &&
         key != "yaw_range_deg" && key != "max_angle_deg") {
       fail(entry.first, key,
-           "one of task, generator, position_radius_m, yaw_range_deg, "
-           "max_angle_deg");
+           "one of task, set, generator, position_radius_m, yaw_range_deg, max_angle_deg");
     }
   }
   GoalSet set;
@@ -62,6 +61,16 @@ GoalSet ParseGoalSet(const std::string& path) {
   set.task_file = (std::filesystem::path(path).parent_path() / root["task"].as<std::string>())
                       .lexically_normal()
                       .string();
+  if (const YAML::Node overrides = root["set"]) {
+    const char* expected = "a list of task overrides \"key.path=value\"";
+    if (!overrides.IsSequence()) fail(overrides, "set", expected);
+    for (const YAML::Node& item : overrides) {
+      if (!item.IsScalar() || item.as<std::string>().find('=') == std::string::npos) {
+        fail(item, "set", expected);
+      }
+      set.task_overrides.push_back(item.as<std::string>());
+    }
+  }
   const std::string generator = root["generator"] ? root["generator"].as<std::string>() : "";
   if (generator == "planar_pose") {
     set.generator = GoalGenerator::kPlanarPose;

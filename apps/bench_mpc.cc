@@ -98,6 +98,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
     }
     const nlohmann::json row = {
         {"task", base->task().name},
+        {"goal_set", std::filesystem::path(set_path).stem().string()},
         {"model", plan::ToString(kind)},
         {"goals", options.goals},
         {"seed", options.seed},

@@ -1,7 +1,8 @@
 // apps/bench_mpc.h — `contactplan bench mpc`: MPC on a goal set, executed in MuJoCo, for each local
 // model (the motion set and its ablations), same goals.
 //
-// Row per model: `success_rate` is the MuJoCo validation's (the executed inputs from the start,
+// Row per model (`task`: the task's name, `goal_set`: the goal-set file's): `success_rate` is the
+// MuJoCo validation's (the executed inputs from the start,
 // then the settle time; validation.h), `plant_success_rate` the share of runs whose MPC held the
 // goal on its own plant (MpcStatus::kGoalReached). With `--plant mujoco` (the default, the plant
 // the benchmark reports on) both judge the same MuJoCo execution; with `--plant cqdc` the second

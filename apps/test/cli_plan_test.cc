@@ -132,6 +132,8 @@ TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
   const nlohmann::json row = FirstJsonLine(bench.output);
   ASSERT_TRUE(row.is_object()) << bench.output;
   EXPECT_EQ(row["plant"], "cqdc");
+  EXPECT_EQ(row["task"], "planar_hand_ball");
+  EXPECT_EQ(row["goal_set"], "planar_hand_ball");
   struct Goal {
     bool success;
     double position_m, orientation_deg;

@@ -22,7 +22,11 @@ namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string SourceDir() { return std::getenv("CONTACTPLAN_SOURCE_DIR"); }
+// The repository (ctest sets CONTACTPLAN_SOURCE_DIR); unset, every path below fails to open.
+std::string SourceDir() {
+  const char* dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
+  return dir != nullptr ? dir : "CONTACTPLAN_SOURCE_DIR-is-unset";
+}
 
 // The task of `set` with its overrides followed by `extra`.
 model::TaskSpec Task(const GoalSet& set, const std::vector<std::string>& extra = {}) {

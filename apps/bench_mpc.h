@@ -2,13 +2,12 @@
 // model (the motion set and its ablations), same goals.
 //
 // Row per model (`task`: the task's name, `goal_set`: the goal-set file's): `success_rate` is the
-// MuJoCo validation's (the executed inputs from the start,
-// then the settle time; validation.h), `plant_success_rate` the share of runs whose MPC held the
-// goal on its own plant (MpcStatus::kGoalReached). With `--plant mujoco` (the default, the plant
-// the benchmark reports on) both judge the same MuJoCo execution; with `--plant cqdc` the second
-// tells whether the planner reaches the goal in its own model, the first whether those inputs
-// also work in MuJoCo. Per goal, stderr gets the outcome and a `contactplan plan` command that
-// repeats that run.
+// MuJoCo validation's (the executed inputs from the start, then the settle time; validation.h),
+// `plant_success_rate` the share of runs whose MPC held the goal on its own plant
+// (MpcStatus::kGoalReached). With `--plant mujoco` (the default, the plant the benchmark reports
+// on) both judge the same MuJoCo execution; with `--plant cqdc` the second tells whether the
+// planner reaches the goal in its own model, the first whether those inputs also work in MuJoCo.
+// Per goal, stderr gets the outcome and a `contactplan plan` command that repeats that run.
 #pragma once
 
 #include <string>

@@ -41,9 +41,8 @@ struct GoalSet {
 GoalSet ParseGoalSet(const std::string& path);
 
 // The overrides of goal `index` for `model` (built from the goal set's task with its
-// task_overrides); throws
-// io::InputError(goal-set file, "generator") when the generator does not fit the goal object's kind
-// (planar generators need a planar object, rotation a free one).
+// task_overrides); throws io::InputError(goal-set file, "generator") when the generator does not
+// fit the goal object's kind (planar generators need a planar object, rotation a free one).
 std::vector<std::string> GoalOverrides(const GoalSet& set, const model::Model& model, uint64_t seed,
                                        int index);
 

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "contactplan/contact/contact_query.h"
 #include "contactplan/io/error.h"
 #include "contactplan/sim/cqdc.h"
 #include "contactplan/sim/randomized.h"
@@ -49,6 +50,47 @@ Eigen::VectorXd PressingCommand(const model::Model& model) {
   return u;
 }
 
+constexpr double kSqueeze = 0.005;     // [rad or m] per joint.
+constexpr double kPressSeconds = 0.5;  // MuJoCo time under the squeezing command.
+
+// u = q_r − kSqueeze sign(∂Σφ/∂q_r) over the robot-object contacts at q (∂φ/∂q_r = nᵀ J_c on the
+// joint's column): each robot joint that moves one of them closes it, the others hold; clamped.
+Eigen::VectorXd SqueezingCommand(const std::shared_ptr<const model::Model>& model,
+                                 const Eigen::VectorXd& q) {
+  const contact::ContactQuery query(model);
+  model::Data data(model);
+  data.SetConfiguration(q);
+  contact::ContactSet contacts;
+  query.Compute(&data, &contacts, true);
+  const std::vector<model::RobotJointInfo>& joints = model->robot_joints();
+  Eigen::VectorXd dphi = Eigen::VectorXd::Zero(model->nq_r());
+  for (const contact::Contact& c : contacts) {
+    if (c.category != contact::PairCategory::kObjectRobot) continue;
+    for (size_t j = 0; j < joints.size(); ++j) {
+      dphi[static_cast<Eigen::Index>(j)] += c.n_W.dot(c.J_c.col(joints[j].q_index));
+    }
+  }
+  Eigen::VectorXd u = q.tail(model->nq_r());
+  for (Eigen::Index j = 0; j < u.size(); ++j) {
+    if (dphi[j] != 0.0) u[j] -= dphi[j] > 0.0 ? kSqueeze : -kSqueeze;
+  }
+  model->ClampCommand(u);
+  return u;
+}
+
+// d->ctrl = u on the robot joints' position actuators, 0 on the others.
+void SetCommand(const model::Model& model, const mjModel* m, mjData* d, const Eigen::VectorXd& u) {
+  for (int a = 0; a < m->nu; ++a) d->ctrl[a] = 0.0;
+  for (size_t k = 0; k < model.robot_joints().size(); ++k) {
+    for (int a = 0; a < m->nu; ++a) {
+      if (m->actuator_trntype[a] == mjTRN_JOINT &&
+          m->actuator_trnid[2 * a] == model.robot_joints()[k].joint_id) {
+        d->ctrl[a] = u[static_cast<int>(k)];
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int RunSimBench(const SimBenchOptions& options) {
@@ -68,29 +110,30 @@ int RunSimBench(const SimBenchOptions& options) {
   bool all_solved = true;
   auto add = [&](const std::string& scene, const std::string& name, const Timing& t,
                  nlohmann::json extra = nlohmann::json::object()) {
-    nlohmann::json row = {{"scene", scene},
-                          {"case", name},
-                          {"median_us", t.median_us},
-                          {"p90_us", t.p90_us},
-                          {"runs", t.runs}};
+    nlohmann::json row = {{"scene", scene},           {"case", name},       {"state", "start"},
+                          {"median_us", t.median_us}, {"p90_us", t.p90_us}, {"runs", t.runs}};
     row.update(extra);
     rows.push_back(row);
     if (!options.json) {
-      std::cout << std::left << std::setw(26) << scene << std::setw(28) << name << std::right
-                << std::setw(12) << std::fixed << std::setprecision(2) << t.median_us
-                << std::setw(12) << t.p90_us << std::setw(9) << t.runs;
+      const std::string state = row["state"];
+      std::cout << std::left << std::setw(26) << scene << std::setw(36)
+                << (state == "start" ? name : name + " @" + state) << std::right << std::setw(12)
+                << std::fixed << std::setprecision(2) << t.median_us << std::setw(12) << t.p90_us
+                << std::setw(9) << t.runs;
       if (extra.contains("threads")) std::cout << "  threads " << extra["threads"];
       std::cout << "\n";
     }
   };
   if (!options.json) {
-    std::cout << std::left << std::setw(26) << "scene" << std::setw(28) << "case" << std::right
+    std::cout << std::left << std::setw(26) << "scene" << std::setw(36) << "case" << std::right
               << std::setw(12) << "median_us" << std::setw(12) << "p90_us" << std::setw(9)
               << "runs\n";
   }
   for (const std::string& scene : scenes) {
     const std::string path = (fs::path(options.tasks_dir) / (scene + ".yaml")).string();
-    const auto model = model::Model::Load(model::ParseTaskFile(path, {"sim.mode=smoothed"}));
+    std::vector<std::string> overrides = {"sim.mode=smoothed"};
+    overrides.insert(overrides.end(), options.overrides.begin(), options.overrides.end());
+    const auto model = model::Model::Load(model::ParseTaskFile(path, overrides));
     const Eigen::VectorXd q = model->q_start();
     const Eigen::VectorXd u = PressingCommand(*model);
     const double seconds = options.seconds_per_case;
@@ -128,8 +171,9 @@ int RunSimBench(const SimBenchOptions& options) {
     all_solved &= exact.Step(q, u).status == sim::StepStatus::kSolved;
     add(scene, "exact_step", Measure([&]() { exact.Step(q, u); }, seconds, runs));
 
-    // MuJoCo on the same model and state: position actuators at u, at rest.
-    const mjModel* m = model->mj();
+    // MuJoCo on the same model and state: position actuators at u, at rest, the task's gravity.
+    mjModel* m = mj_copyModel(nullptr, model->mj());
+    for (int i = 0; i < 3; ++i) m->opt.gravity[i] = model->gravity()[i];
     mjData* d = mj_makeData(m);
     std::vector<double> qpos(static_cast<size_t>(m->nq));
     model->ToQpos(q, qpos.data());
@@ -139,15 +183,7 @@ int RunSimBench(const SimBenchOptions& options) {
       if (cold) std::fill(d->qacc_warmstart, d->qacc_warmstart + m->nv, 0.0);
       std::copy(qpos.begin(), qpos.end(), d->qpos);
       std::fill(d->qvel, d->qvel + m->nv, 0.0);
-      for (int a = 0; a < m->nu; ++a) d->ctrl[a] = 0.0;
-      for (size_t k = 0; k < model->robot_joints().size(); ++k) {
-        for (int a = 0; a < m->nu; ++a) {
-          if (m->actuator_trntype[a] == mjTRN_JOINT &&
-              m->actuator_trnid[2 * a] == model->robot_joints()[k].joint_id) {
-            d->ctrl[a] = u[static_cast<int>(k)];
-          }
-        }
-      }
+      SetCommand(*model, m, d, u);
     };
     const Timing mujoco_step = Measure(
         [&]() {
@@ -174,7 +210,61 @@ int RunSimBench(const SimBenchOptions& options) {
         },
         seconds, std::min(runs, 20));
     add(scene, "mujoco_transition_fd", transition_fd);
+
+    // The pressed state (bench_sim.h): MuJoCo's state after kPressSeconds under the squeezing
+    // command, and ours at its configuration with that command.
+    mj_resetData(m, d);
+    std::copy(qpos.begin(), qpos.end(), d->qpos);
+    const Eigen::VectorXd u_press = SqueezingCommand(model, q);
+    SetCommand(*model, m, d, u_press);
+    while (d->time < kPressSeconds) mj_step(m, d);
+    const std::vector<double> qpos_press(d->qpos, d->qpos + m->nq);
+    const std::vector<double> qvel_press(d->qvel, d->qvel + m->nv);
+    Eigen::VectorXd q_press(model->nq());
+    model->FromQpos(qpos_press.data(), q_press);
+    model->NormalizeQuaternions(q_press);
+    const nlohmann::json pressed = {{"state", "pressed"}};
+    sim::CqdcSimulator pressed_cold(model, smoothed_options);
+    all_solved &= pressed_cold.Step(q_press, u_press, true).status == sim::StepStatus::kSolved;
+    const Timing press_cold =
+        Measure([&]() { pressed_cold.Step(q_press, u_press, true); }, seconds, runs);
+    nlohmann::json extra = pressed;
+    extra.update({{"contacts", pressed_cold.problem().num_contacts()}, {"warm_start", false}});
+    add(scene, "smoothed_step_derivatives", press_cold, extra);
+    sim::CqdcSimulator pressed_warm(model, warm_options);
+    pressed_warm.Step(q_press, u_press, true);
+    all_solved &= pressed_warm.Step(q_press, u_press, true).status == sim::StepStatus::kSolved;
+    const Timing press_warm =
+        Measure([&]() { pressed_warm.Step(q_press, u_press, true); }, seconds, runs);
+    extra = pressed;
+    extra["warm_start"] = true;
+    add(scene, "smoothed_step_derivatives_warm", press_warm, extra);
+    auto reset_pressed = [&]() {
+      std::copy(qpos_press.begin(), qpos_press.end(), d->qpos);
+      std::copy(qvel_press.begin(), qvel_press.end(), d->qvel);
+      SetCommand(*model, m, d, u_press);
+    };
+    const Timing press_mujoco = Measure(
+        [&]() {
+          reset_pressed();
+          mj_step(m, d);
+        },
+        seconds, runs);
+    reset_pressed();
+    mj_forward(m, d);
+    const int press_contacts = d->ncon;
+    extra = pressed;
+    extra.update({{"warm_start", true}, {"mujoco_contacts", press_contacts}});
+    add(scene, "mujoco_step", press_mujoco, extra);
+    const Timing press_fd = Measure(
+        [&]() {
+          mjd_transitionFD(m, d, 1e-6, 0, A.data(), m->nu > 0 ? B.data() : nullptr, nullptr,
+                           nullptr);
+        },
+        seconds, std::min(runs, 20));
+    add(scene, "mujoco_transition_fd", press_fd, pressed);
     mj_deleteData(d);
+    mj_deleteModel(m);
 
     ratios.push_back({{"scene", scene},
                       {"smoothed_step_derivatives_over_mujoco_step",
@@ -186,7 +276,15 @@ int RunSimBench(const SimBenchOptions& options) {
                       {"transition_fd_over_smoothed_step_derivatives",
                        transition_fd.median_us / step_derivatives.median_us},
                       {"transition_fd_over_smoothed_step_derivatives_warm",
-                       transition_fd.median_us / warm_step_derivatives.median_us}});
+                       transition_fd.median_us / warm_step_derivatives.median_us},
+                      {"pressed",
+                       {{"mujoco_contacts", press_contacts},
+                        {"smoothed_step_derivatives_warm_over_mujoco_step",
+                         press_warm.median_us / press_mujoco.median_us},
+                        {"transition_fd_over_smoothed_step_derivatives",
+                         press_fd.median_us / press_cold.median_us},
+                        {"transition_fd_over_smoothed_step_derivatives_warm",
+                         press_fd.median_us / press_warm.median_us}}}});
 
     // Randomized smoothing, 100 samples of the exact step, on 1 and 2 threads.
     sim::RandomizedSmoother smoother(model, exact_options);

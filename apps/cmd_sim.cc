@@ -147,6 +147,8 @@ void RegisterSimCommand(CLI::App* app, int* exit_code) {
   bench->add_option("--scene", bench_args->scenes, "Task name (repeatable; default: every task)");
   bench->add_option("--seconds", bench_args->seconds_per_case, "Timing budget per case")
       ->capture_default_str();
+  bench->add_option("--set", bench_args->overrides,
+                    "Task override key.path=value for every scene (repeatable)");
   bench->callback([bench_args, exit_code]() {
     *exit_code = RunCommand([&]() { return RunSimBench(*bench_args); });
   });

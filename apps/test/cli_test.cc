@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <set>
 #include <string>
 
 #include "apps/test/cli_runner.h"
@@ -119,6 +121,37 @@ TEST_F(CliTest, MalformedModelXmlExitsTwoNamingTheModelFile) {
   const std::string task = (dir_ / "broken.yaml").string();
   std::ofstream(task) << "model: broken.xml\nrobot: {joints: [j], stiffness: 1}\nobjects: [b]\n";
   ExpectBadInput("info " + task, "broken.xml");
+}
+
+TEST_F(CliTest, BenchSimTimesTheStartAndAPressedState) {
+  const CliRun run = RunCli("bench sim --scene planar_hand_ball --seconds 0.001 --json");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json j = nlohmann::json::parse(run.output.substr(run.output.find('{')));
+  std::set<std::pair<std::string, std::string>> cases;
+  int pressed_contacts = -1;
+  for (const nlohmann::json& row : j.at("rows")) {
+    EXPECT_EQ(row.at("scene"), "planar_hand_ball");
+    EXPECT_GT(row.at("median_us").get<double>(), 0.0);
+    cases.insert({row.at("state").get<std::string>(), row.at("case").get<std::string>()});
+    if (row.at("state") == "pressed" && row.at("case") == "mujoco_step") {
+      pressed_contacts = row.at("mujoco_contacts").get<int>();
+    }
+  }
+  for (const char* state : {"start", "pressed"}) {
+    for (const char* name : {"smoothed_step_derivatives", "smoothed_step_derivatives_warm",
+                             "mujoco_step", "mujoco_transition_fd"}) {
+      EXPECT_TRUE(cases.count({state, name})) << state << " " << name;
+    }
+  }
+  // The squeeze closes the fingers on the ball: MuJoCo has contacts to resolve there.
+  EXPECT_GE(pressed_contacts, 1);
+  const nlohmann::json& pressed = j.at("ratios").at(0).at("pressed");
+  for (const char* ratio : {"smoothed_step_derivatives_warm_over_mujoco_step",
+                            "transition_fd_over_smoothed_step_derivatives",
+                            "transition_fd_over_smoothed_step_derivatives_warm"}) {
+    EXPECT_GT(pressed.at(ratio).get<double>(), 0.0) << ratio;
+  }
+  ExpectBadInput("bench sim --scene planar_hand_ball --set sim.kappa=0", "sim.kappa");
 }
 
 }  // namespace

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -41,7 +40,7 @@ class CliPlanTest : public ::testing::Test {
     return nlohmann::json::parse(in);
   }
   std::string Task(const std::string& name) const {
-    return std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + name + ".yaml";
+    return contactplan::cli::test::SourceDir() + "/tasks/" + name + ".yaml";
   }
   std::filesystem::path dir_;
 };

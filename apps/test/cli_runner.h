@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -29,6 +30,12 @@ inline CliRun RunCli(const std::string& args) {
   while ((n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+// The repository (ctest sets CONTACTPLAN_SOURCE_DIR); unset, every path under it fails to open.
+inline std::string SourceDir() {
+  const char* dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
+  return dir != nullptr ? dir : "CONTACTPLAN_SOURCE_DIR-is-unset";
 }
 
 // A fresh directory under the system's temporary directory, named after `prefix`, the process and

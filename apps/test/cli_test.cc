@@ -14,7 +14,7 @@ namespace {
 using contactplan::cli::test::CliRun;
 using contactplan::cli::test::RunCli;
 
-std::string SourceDir() { return std::getenv("CONTACTPLAN_SOURCE_DIR"); }
+using contactplan::cli::test::SourceDir;
 
 class CliTest : public ::testing::Test {
  protected:

@@ -3,7 +3,6 @@
 // another version, a truncated file, a geom naming a mesh the scene lacks.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -36,8 +35,7 @@ class CliViewTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = contactplan::cli::test::MakeTestDirectory("contactplan_cli_view_test");
-    const std::string task =
-        std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/planar_pusher_box.yaml";
+    const std::string task = contactplan::cli::test::SourceDir() + "/tasks/planar_pusher_box.yaml";
     // A short trajopt run: exit 0 or 1 (MuJoCo's verdict), a result either way.
     const auto run = RunCli("plan " + task + " --planner trajopt --set planner.iterations=3 " +
                             "--no-html --no-plots --out " + dir_.string());

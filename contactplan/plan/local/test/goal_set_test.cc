@@ -7,13 +7,13 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "contactplan/io/error.h"
+#include "contactplan/plan/local/test/plan_test_util.h"
 
 namespace contactplan::plan {
 namespace {
@@ -21,12 +21,6 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
-
-// The repository (ctest sets CONTACTPLAN_SOURCE_DIR); unset, every path below fails to open.
-std::string SourceDir() {
-  const char* dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
-  return dir != nullptr ? dir : "CONTACTPLAN_SOURCE_DIR-is-unset";
-}
 
 // The task of `set` with its overrides followed by `extra`.
 model::TaskSpec Task(const GoalSet& set, const std::vector<std::string>& extra = {}) {

@@ -10,10 +10,15 @@
 
 namespace contactplan::plan {
 
+// The repository (ctest sets CONTACTPLAN_SOURCE_DIR); unset, every path under it fails to open.
+inline std::string SourceDir() {
+  const char* dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
+  return dir != nullptr ? dir : "CONTACTPLAN_SOURCE_DIR-is-unset";
+}
+
 inline std::shared_ptr<const model::Model> LoadTask(
     const std::string& name, const std::vector<std::string>& overrides = {}) {
-  const std::string path =
-      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + name + ".yaml";
+  const std::string path = SourceDir() + "/tasks/" + name + ".yaml";
   return model::Model::Load(model::ParseTaskFile(path, overrides));
 }
 

@@ -54,7 +54,8 @@ constexpr double kSqueeze = 0.005;     // [rad or m] per joint.
 constexpr double kPressSeconds = 0.5;  // MuJoCo time under the squeezing command.
 
 // u = q_r − kSqueeze sign(∂Σφ/∂q_r) over the robot-object contacts at q (∂φ/∂q_r = nᵀ J_c on the
-// joint's column): each robot joint that moves one of them closes it, the others hold; clamped.
+// joint's velocity column): each robot joint that moves one of them closes it, the others hold;
+// clamped.
 Eigen::VectorXd SqueezingCommand(const std::shared_ptr<const model::Model>& model,
                                  const Eigen::VectorXd& q) {
   const contact::ContactQuery query(model);
@@ -62,13 +63,12 @@ Eigen::VectorXd SqueezingCommand(const std::shared_ptr<const model::Model>& mode
   data.SetConfiguration(q);
   contact::ContactSet contacts;
   query.Compute(&data, &contacts, true);
-  const std::vector<model::RobotJointInfo>& joints = model->robot_joints();
-  Eigen::VectorXd dphi = Eigen::VectorXd::Zero(model->nq_r());
+  // Robot joint j is v[nv_o + j].
+  const int nv_o = model->nv_o(), nr = model->nq_r();
+  Eigen::VectorXd dphi = Eigen::VectorXd::Zero(nr);
   for (const contact::Contact& c : contacts) {
     if (c.category != contact::PairCategory::kObjectRobot) continue;
-    for (size_t j = 0; j < joints.size(); ++j) {
-      dphi[static_cast<Eigen::Index>(j)] += c.n_W.dot(c.J_c.col(joints[j].q_index));
-    }
+    for (int j = 0; j < nr; ++j) dphi[j] += c.n_W.dot(c.J_c.col(nv_o + j));
   }
   Eigen::VectorXd u = q.tail(model->nq_r());
   for (Eigen::Index j = 0; j < u.size(); ++j) {

@@ -52,7 +52,7 @@ struct ObjectJacobianBlocks {
 struct RobotJointInfo {
   std::string name;
   int joint_id = -1;
-  int q_index = 0;         // Coordinate in q (and in v: robot joints have nq = nv = 1).
+  int q_index = 0;         // Coordinate in q: nq_o + k for robot joint k (its v is nv_o + k).
   double stiffness = 0.0;  // K_r entry.
   bool limited = false;
   double lower = 0.0, upper = 0.0;

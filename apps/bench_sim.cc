@@ -177,38 +177,39 @@ int RunSimBench(const SimBenchOptions& options) {
     mjData* d = mj_makeData(m);
     std::vector<double> qpos(static_cast<size_t>(m->nq));
     model->ToQpos(q, qpos.data());
-    // Restores the state and the command; `cold` also zeroes MuJoCo's warm start (the previous
-    // call's qacc), so that its solver starts from the better of 0 and the unconstrained qacc.
-    auto reset = [&](bool cold) {
+    const std::vector<double> qvel(static_cast<size_t>(m->nv), 0.0);
+    // Restores a state and a command; `cold` also zeroes MuJoCo's warm start (the previous call's
+    // qacc), so that its solver starts from the better of 0 and the unconstrained qacc.
+    auto restore = [&](const std::vector<double>& qpos_r, const std::vector<double>& qvel_r,
+                       const Eigen::VectorXd& command, bool cold) {
       if (cold) std::fill(d->qacc_warmstart, d->qacc_warmstart + m->nv, 0.0);
-      std::copy(qpos.begin(), qpos.end(), d->qpos);
-      std::fill(d->qvel, d->qvel + m->nv, 0.0);
-      SetCommand(*model, m, d, u);
+      std::copy(qpos_r.begin(), qpos_r.end(), d->qpos);
+      std::copy(qvel_r.begin(), qvel_r.end(), d->qvel);
+      SetCommand(*model, m, d, command);
+    };
+    std::vector<double> A(static_cast<size_t>(2 * m->nv + m->na) * (2 * m->nv + m->na));
+    std::vector<double> B(static_cast<size_t>(2 * m->nv + m->na) * std::max(1, m->nu));
+    // mjd_transitionFD (forward differences) at MuJoCo's current state.
+    auto transition_fd_call = [&]() {
+      mjd_transitionFD(m, d, 1e-6, 0, A.data(), m->nu > 0 ? B.data() : nullptr, nullptr, nullptr);
     };
     const Timing mujoco_step = Measure(
         [&]() {
-          reset(false);
+          restore(qpos, qvel, u, false);
           mj_step(m, d);
         },
         seconds, runs);
     add(scene, "mujoco_step", mujoco_step, {{"warm_start", true}});
     const Timing mujoco_step_cold = Measure(
         [&]() {
-          reset(true);
+          restore(qpos, qvel, u, true);
           mj_step(m, d);
         },
         seconds, runs);
     add(scene, "mujoco_step_cold", mujoco_step_cold, {{"warm_start", false}});
-    std::vector<double> A(static_cast<size_t>(2 * m->nv + m->na) * (2 * m->nv + m->na));
-    std::vector<double> B(static_cast<size_t>(2 * m->nv + m->na) * std::max(1, m->nu));
-    reset(false);
+    restore(qpos, qvel, u, false);
     mj_forward(m, d);
-    const Timing transition_fd = Measure(
-        [&]() {
-          mjd_transitionFD(m, d, 1e-6, 0, A.data(), m->nu > 0 ? B.data() : nullptr, nullptr,
-                           nullptr);
-        },
-        seconds, std::min(runs, 20));
+    const Timing transition_fd = Measure(transition_fd_call, seconds, std::min(runs, 20));
     add(scene, "mujoco_transition_fd", transition_fd);
 
     // The pressed state (bench_sim.h): MuJoCo's state after kPressSeconds under the squeezing
@@ -239,29 +240,19 @@ int RunSimBench(const SimBenchOptions& options) {
     extra = pressed;
     extra["warm_start"] = true;
     add(scene, "smoothed_step_derivatives_warm", press_warm, extra);
-    auto reset_pressed = [&]() {
-      std::copy(qpos_press.begin(), qpos_press.end(), d->qpos);
-      std::copy(qvel_press.begin(), qvel_press.end(), d->qvel);
-      SetCommand(*model, m, d, u_press);
-    };
     const Timing press_mujoco = Measure(
         [&]() {
-          reset_pressed();
+          restore(qpos_press, qvel_press, u_press, false);
           mj_step(m, d);
         },
         seconds, runs);
-    reset_pressed();
+    restore(qpos_press, qvel_press, u_press, false);
     mj_forward(m, d);
     const int press_contacts = d->ncon;
     extra = pressed;
     extra.update({{"warm_start", true}, {"mujoco_contacts", press_contacts}});
     add(scene, "mujoco_step", press_mujoco, extra);
-    const Timing press_fd = Measure(
-        [&]() {
-          mjd_transitionFD(m, d, 1e-6, 0, A.data(), m->nu > 0 ? B.data() : nullptr, nullptr,
-                           nullptr);
-        },
-        seconds, std::min(runs, 20));
+    const Timing press_fd = Measure(transition_fd_call, seconds, std::min(runs, 20));
     add(scene, "mujoco_transition_fd", press_fd, pressed);
     mj_deleteData(d);
     mj_deleteModel(m);

@@ -242,7 +242,7 @@ json ParseDocument(const std::string& text, const std::string& file) {
 }
 
 // Line of the key or value at `path` in `text`; for a missing key, that of the closest enclosing
-// value that exists; −1 for the whole document.
+// value that exists; for the whole document, the line where its value starts.
 int LocateLine(const std::string& text, const std::string& file, Path path) {
   for (; !path.empty(); path.pop_back()) {
     const char* cursor = text.data();
@@ -251,7 +251,9 @@ int LocateLine(const std::string& text, const std::string& file, Path path) {
                     CountingIterator(text.data() + text.size(), &cursor), &sax);
     if (sax.target_line() >= 0) return sax.target_line();
   }
-  return -1;
+  const size_t start = text.find_first_not_of(" \t\r\n");
+  const size_t end = start == std::string::npos ? text.size() : start;
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + end, '\n'));
 }
 
 std::string Describe(const json& value) {

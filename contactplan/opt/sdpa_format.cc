@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <limits>
 #include <map>
+#include <new>
 #include <string_view>
 #include <utility>
 
@@ -103,10 +104,17 @@ class SdpaParser {
     SkipLeadingComments();
     const int m = ParseCount("m", "the number of variables m");
     const int num_blocks = ParseCount("nblocks", "the number of blocks");
-    ParseBlockSizes(num_blocks);
+    const int block_sizes_line = ParseBlockSizes(num_blocks);
     const Eigen::VectorXd c = ParseObjective(m);
     ParseEntries(m);
-    return Assemble(c);
+    try {
+      return Assemble(c);
+    } catch (const std::bad_alloc&) {
+      Fail("block_sizes",
+           "blocks that fit in memory: the " + std::to_string(rows_) +
+               " cone rows they need (and A's columns) could not be allocated",
+           block_sizes_line);
+    }
   }
 
  private:
@@ -165,7 +173,8 @@ class SdpaParser {
     return static_cast<int>(value);
   }
 
-  void ParseBlockSizes(int num_blocks) {
+  // Returns the line of the block sizes.
+  int ParseBlockSizes(int num_blocks) {
     int line = 0;
     const auto words = NextHeaderLine("block_sizes", "the block sizes", &line);
     if (static_cast<int64_t>(words.size()) != num_blocks) {
@@ -182,6 +191,11 @@ class SdpaParser {
       if (!ParseInt(words[k], &size) || size == 0) {
         Fail(field, "expected a nonzero integer, found " + Quoted(words[k]), line);
       }
+      if (size < -int64_t{std::numeric_limits<int>::max()} ||
+          size > std::numeric_limits<int>::max()) {
+        Fail(field, "block too large: its side must fit in 31 bits, found " + Quoted(words[k]),
+             line);
+      }
       const int64_t p = size < 0 ? -size : size;
       total_rows += size < 0 ? p : p * (p + 1) / 2;
       if (p > std::numeric_limits<int>::max() / 2 || total_rows > std::numeric_limits<int>::max()) {
@@ -189,6 +203,8 @@ class SdpaParser {
       }
       block_sizes_.push_back(static_cast<int>(size));
     }
+    rows_ = total_rows;
+    return line;
   }
 
   Eigen::VectorXd ParseObjective(int m) {
@@ -262,21 +278,28 @@ class SdpaParser {
     }
   }
 
+  // An off-diagonal entry may be given once as (i, j) and once as its mirror (j, i), with equal
+  // values; any other repeat is an error.
   void AddEntry(const Entry& entry) {
     const std::array<int, 4> key = {entry.matrix, entry.block, entry.row, entry.col};
-    const auto [it, inserted] = index_.emplace(key, entries_.size());
+    const auto [it, inserted] = index_.emplace(key, Seen{entries_.size(), {-1, -1}});
+    Seen& seen = it->second;
+    int& line_of_orientation = seen.line[entry.swapped ? 1 : 0];
     if (inserted) {
+      line_of_orientation = entry.line;
       entries_.push_back(entry);
       return;
     }
-    const Entry& first = entries_[it->second];
+    const Entry& first = entries_[seen.entry];
     const std::string where =
         "F" + std::to_string(entry.matrix) + " block " + std::to_string(entry.block + 1) +
         " entry (" + std::to_string(first.row + 1) + ", " + std::to_string(first.col + 1) + ")";
-    if (first.swapped == entry.swapped) {
-      Fail("entry", where + " given twice (first on line " + std::to_string(first.line) + ")",
+    if (line_of_orientation >= 0) {
+      Fail("entry",
+           where + " given twice (first on line " + std::to_string(line_of_orientation) + ")",
            entry.line);
     }
+    line_of_orientation = entry.line;
     if (first.value != entry.value) {
       Fail("entry",
            "non-symmetric matrix: " + where + " and its mirror differ (" +
@@ -303,7 +326,7 @@ class SdpaParser {
       const int p = block_sizes_[k];
       if (p > 1) {
         sdpa.block_rows[k] = row;
-        row += p * (p + 1) / 2;
+        row += static_cast<int>(int64_t{p} * (p + 1) / 2);
         cones.psd.push_back(p);
       }
     }
@@ -321,7 +344,8 @@ class SdpaParser {
       if (p < 0 || p == 1) {
         r += e.row;
       } else {
-        r += e.col * p - e.col * (e.col - 1) / 2 + (e.row - e.col);
+        r += static_cast<int>(int64_t{e.col} * p - int64_t{e.col} * (e.col - 1) / 2 +
+                              (e.row - e.col));
       }
       const double value = -(e.row == e.col ? 1.0 : kSqrt2) * e.value;
       if (e.matrix == 0) {
@@ -340,7 +364,12 @@ class SdpaParser {
   size_t next_ = 0;
   std::vector<int> block_sizes_;
   std::vector<Entry> entries_;
-  std::map<std::array<int, 4>, size_t> index_;
+  struct Seen {
+    size_t entry;  // Index into entries_ of the first occurrence.
+    int line[2];   // Line of the (i, j) and of the mirrored (j, i) occurrence; −1: none yet.
+  };
+  std::map<std::array<int, 4>, Seen> index_;
+  int64_t rows_ = 0;  // Cone rows the blocks need.
 };
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "contactplan/io/error.h"
@@ -183,7 +184,7 @@ TEST(ConicJson, MalformedInputIsAnInputErrorWithFieldPathAndLine) {
        "cones.second_order[1]", 10, "≥ 1"},
       {"repeated key", 9, "  \"b\": [1, 0, 3, 0, 0], \"c\": [0, 1, 0],", "c", 9, "once"},
       {"c not an array", 3, "  \"c\": {\"x\": 1},", "c", 3, "array"},
-      {"missing b", 9, "", "b", -1, "missing"},
+      {"missing b (the line of the object that lacks it)", 9, "", "b", 1, "missing"},
   };
   for (const MalformedCase& c : cases) {
     std::vector<std::string> lines = kExampleLines;
@@ -198,6 +199,18 @@ TEST(ConicJson, MalformedInputIsAnInputErrorWithFieldPathAndLine) {
       EXPECT_EQ(e.line(), c.line) << c.name << ": " << e.what();
       EXPECT_NE(std::string(e.what()).find(c.message_part), std::string::npos)
           << c.name << ": " << e.what();
+    }
+  }
+}
+
+TEST(ConicJson, ErrorsOfTheWholeDocumentNameTheLineWhereItStarts) {
+  for (const auto& [text, line] : std::vector<std::pair<std::string, int>>{
+           {"\n\n[1, 2]\n", 3}, {"\n  {\n  \"b\": [1]\n}\n", 2}, {"7", 1}}) {
+    try {
+      ParseConicJson(text, "root.json");
+      ADD_FAILURE() << text << ": expected InputError";
+    } catch (const io::InputError& e) {
+      EXPECT_EQ(e.line(), line) << e.what();
     }
   }
 }

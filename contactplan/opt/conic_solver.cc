@@ -9,6 +9,7 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <tuple>
 
 #include "contactplan/io/error.h"
 #include "contactplan/opt/cones.h"
@@ -135,6 +136,21 @@ void Validate(const ConicProblem& pr) {
 }
 
 }  // namespace
+
+bool operator==(const SolverOptions& a, const SolverOptions& b) {
+  // A field added to SolverOptions changes its size (on LP64 platforms): compare it here too.
+  static_assert(sizeof(SolverOptions) == 168, "compare every SolverOptions field");
+  const auto fields = [](const SolverOptions& o) {
+    return std::tie(o.tol_gap_abs, o.tol_gap_rel, o.tol_feas, o.tol_infeas, o.max_iterations,
+                    o.time_limit_s, o.verbosity, o.equilibrate, o.equilibrate_iterations,
+                    o.equilibrate_min_scaling, o.equilibrate_max_scaling, o.static_regularization,
+                    o.dynamic_regularization_eps, o.dynamic_regularization_delta,
+                    o.refinement_max_iterations, o.refinement_reltol, o.refinement_abstol,
+                    o.refinement_stop_ratio, o.step_fraction, o.min_step, o.kkt_method,
+                    o.dense_max_dimension, o.warm_start_margin);
+  };
+  return fields(a) == fields(b);
+}
 
 const char* ToString(SolveStatus status) {
   switch (status) {
@@ -1155,6 +1171,13 @@ void ConicSolver::Impl::EnsureDerivativeFactor() {
     deriv_Md.bottomRightCorner(m, m) = Dpi;
     deriv_Md.bottomRightCorner(m, m).diagonal().array() -= 1.0;
     deriv_dense.compute(deriv_Md);
+    // Partial pivoting factors a singular M without complaint: a pivot of U at rounding level
+    // against the largest tells the singular (or numerically singular) case that the sparse LU
+    // reports (rcond() would allocate).
+    const auto pivots = deriv_dense.matrixLU().diagonal().cwiseAbs();
+    if (!(pivots.minCoeff() > std::numeric_limits<double>::epsilon() * pivots.maxCoeff())) {
+      throw std::runtime_error("ConicSolver: the derivative system at the solution is singular");
+    }
     derivative_factored = true;
     return;
   }

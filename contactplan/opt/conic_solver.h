@@ -161,6 +161,10 @@ struct SolverOptions {
   double warm_start_margin = 1e-3;
 };
 
+// Every field equal (a solver set up with `a` solves as one set up with `b`).
+bool operator==(const SolverOptions& a, const SolverOptions& b);
+inline bool operator!=(const SolverOptions& a, const SolverOptions& b) { return !(a == b); }
+
 struct SolveResult {
   SolveStatus status = SolveStatus::kNumericalError;
   // kSolved (and kMaxIterations / kTimeLimit / kNumericalError: the last iterate x/τ, s/τ, z/τ):
@@ -233,7 +237,9 @@ class ConicSolver {
   const SolveResult& result() const;
 
   // Forward derivative (JVP) at the last kSolved solution: (dx, dy, ds) for a data perturbation.
-  // Throws std::logic_error when the last solve did not end kSolved.
+  // Throws std::logic_error when the last solve did not end kSolved, std::runtime_error when the
+  // derivative system M is singular there (the solution map is not differentiable: strict
+  // complementarity fails, or the solution is not unique).
   ConicSolutionDerivative Derivative(const ConicDerivative& perturbation);
   // k forward derivatives at once for perturbations of b and c (columns of db, m×k, and dc, n×k;
   // a matrix with no columns means zero): one multi-column solve with the factor of M. A

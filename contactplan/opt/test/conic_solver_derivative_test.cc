@@ -213,6 +213,27 @@ TEST_P(ConicDerivativeBothPaths, LpVertexMovesWithTheActiveRightHandSide) {
   EXPECT_NEAR(vjp.db[3], 0.0, 1e-6);
 }
 
+// min x₀ + x₁ s.t. x₀ + x₁ = 1, x ≥ 0: every point of the segment is optimal, so the solution map
+// is not differentiable there (the IPM returns its analytic centre, where neither bound is active
+// and the multipliers vanish: strict complementarity fails) and M is singular.
+TEST_P(ConicDerivativeBothPaths, ASingularDerivativeSystemThrowsRatherThanReturningNaN) {
+  ConicProblem pr;
+  pr.P.resize(2, 2);
+  pr.c = Eigen::Vector2d(1.0, 1.0);
+  Eigen::MatrixXd A(3, 2);
+  A << 1, 1, -1, 0, 0, -1;
+  pr.A = Sparse(A);
+  pr.b = Eigen::Vector3d(1.0, 0.0, 0.0);
+  pr.cones.zero = 1;
+  pr.cones.nonnegative = 2;
+  ConicSolver solver;
+  solver.Setup(pr, TightOptions(GetParam()));
+  ASSERT_EQ(solver.Solve().status, SolveStatus::kSolved);
+  ConicDerivative d;
+  d.db = Eigen::Vector3d(1.0, 0.0, 0.0);
+  EXPECT_THROW(solver.Derivative(d), std::runtime_error);
+}
+
 TEST(ConicDerivative, RequiresASolvedProblem) {
   const ConicProblem pr = InfeasibleLp();
   ConicSolver solver;

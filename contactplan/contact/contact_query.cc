@@ -44,7 +44,7 @@ std::vector<int> BodyOwners(const model::Model& model) {
 }
 
 // The geom named `name` and every geom of the body named `name`.
-std::set<int> ResolveGeoms(const mjModel* m, const std::string& name, const std::string& file,
+std::set<int> ResolveGeoms(const mjModel* m, const std::string& name, const model::TaskSpec& task,
                            const std::string& field) {
   std::set<int> geoms;
   const int geom = mj_name2id(m, mjOBJ_GEOM, name.c_str());
@@ -56,7 +56,7 @@ std::set<int> ResolveGeoms(const mjModel* m, const std::string& name, const std:
     }
   }
   if (geom < 0 && body < 0) {
-    throw io::InputError(file, field, "a geom or body name of the model, got '" + name + "'");
+    throw task.FieldError(field, "a geom or body name of the model, got '" + name + "'");
   }
   return geoms;
 }
@@ -99,15 +99,15 @@ ContactQuery::ContactQuery(std::shared_ptr<const model::Model> model) : model_(s
   for (size_t k = 0; k < task.contact.exclude.size(); ++k) {
     const std::string field = "contact.exclude[" + std::to_string(k) + "]";
     const auto& [first, second] = task.contact.exclude[k];
-    excludes.emplace_back(ResolveGeoms(m, first, task.file, field),
-                          ResolveGeoms(m, second, task.file, field));
+    excludes.emplace_back(ResolveGeoms(m, first, task, field),
+                          ResolveGeoms(m, second, task, field));
   }
   std::vector<std::pair<std::set<int>, std::set<int>>> overrides;
   for (size_t k = 0; k < task.contact.friction.size(); ++k) {
     const std::string field = "contact.friction[" + std::to_string(k) + "].pair";
     const model::FrictionOverride& entry = task.contact.friction[k];
-    overrides.emplace_back(ResolveGeoms(m, entry.a, task.file, field),
-                           ResolveGeoms(m, entry.b, task.file, field));
+    overrides.emplace_back(ResolveGeoms(m, entry.a, task, field),
+                           ResolveGeoms(m, entry.b, task, field));
   }
   std::map<std::pair<int, int>, int> explicit_pairs;  // Sorted geom pair → MJCF <pair> index.
   for (int i = 0; i < m->npair; ++i) {

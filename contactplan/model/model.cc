@@ -44,7 +44,6 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
   model->task_ = task;
   model->mj_ = LoadMujocoModel(task.model_file);
   const mjModel* m = model->mj_;
-  const std::string& file = task.file;
   std::set<int> claimed;
 
   // Objects: a body whose own joints are a free joint or a slide-x, slide-y, hinge-z triple.
@@ -54,7 +53,7 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     info.body = task.objects[k];
     info.body_id = mj_name2id(m, mjOBJ_BODY, info.body.c_str());
     if (info.body_id < 0)
-      throw InputError(file, field, "no body named '" + info.body + "' in the model");
+      throw task.FieldError(field, "no body named '" + info.body + "' in the model");
     const int b = info.body_id;
     const int first = m->body_jntadr[b];
     const int count = m->body_jntnum[b];
@@ -70,9 +69,9 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
       info.nq = 3;
       info.nv = 3;
     } else {
-      throw InputError(file, field,
-                       "body '" + info.body +
-                           "' must have a free joint or slide-x, slide-y, hinge-z joints (planar)");
+      throw task.FieldError(
+          field, "body '" + info.body +
+                     "' must have a free joint or slide-x, slide-y, hinge-z joints (planar)");
     }
     for (int j = first; j < first + count; ++j) claimed.insert(j);
     info.q_index = model->nq_o_;
@@ -94,13 +93,13 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     joint.name = task.robot_joints[k];
     joint.joint_id = mj_name2id(m, mjOBJ_JOINT, joint.name.c_str());
     if (joint.joint_id < 0)
-      throw InputError(file, field, "no joint named '" + joint.name + "' in the model");
+      throw task.FieldError(field, "no joint named '" + joint.name + "' in the model");
     const int j = joint.joint_id;
     if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) {
-      throw InputError(file, field, "joint '" + joint.name + "' must be a hinge or slide joint");
+      throw task.FieldError(field, "joint '" + joint.name + "' must be a hinge or slide joint");
     }
     if (!claimed.insert(j).second) {
-      throw InputError(file, field, "joint '" + joint.name + "' already belongs to an object");
+      throw task.FieldError(field, "joint '" + joint.name + "' already belongs to an object");
     }
     joint.q_index = model->nq_o_ + static_cast<int>(k);
     joint.stiffness = task.stiffness[k];
@@ -113,10 +112,11 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
   }
   for (int j = 0; j < m->njnt; ++j) {
     if (!claimed.count(j)) {
-      throw InputError(file, "robot.joints",
-                       "model joint '" + JointName(m, j) +
-                           "' belongs to neither the robot nor an object; list it in robot.joints "
-                           "or remove it from the model");
+      throw task.FieldError(
+          "robot.joints",
+          "model joint '" + JointName(m, j) +
+              "' belongs to neither the robot nor an object; list it in robot.joints "
+              "or remove it from the model");
     }
   }
 
@@ -137,11 +137,11 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     const ObjectInfo* object = model->FindObject(body);
     const std::string field = "start.objects." + body;
     if (static_cast<int>(values.size()) != object->nq) {
-      throw InputError(file, field,
-                       "expected " + std::to_string(object->nq) +
-                           (object->kind == ObjectKind::kFree ? " numbers [x, y, z, qw, qx, qy, qz]"
-                                                              : " numbers [x, y, theta]") +
-                           ", got " + std::to_string(values.size()));
+      throw task.FieldError(
+          field, "expected " + std::to_string(object->nq) +
+                     (object->kind == ObjectKind::kFree ? " numbers [x, y, z, qw, qx, qy, qz]"
+                                                        : " numbers [x, y, theta]") +
+                     ", got " + std::to_string(values.size()));
     }
     for (int i = 0; i < object->nq; ++i) model->q_start_[object->q_index + i] = values[i];
   }
@@ -152,7 +152,7 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     if (object.kind != ObjectKind::kFree) continue;
     const double norm = model->q_start_.segment<4>(object.q_index + 3).norm();
     if (norm < 1e-9) {
-      throw InputError(file, "start.objects." + object.body, "quaternion must not be zero");
+      throw task.FieldError("start.objects." + object.body, "quaternion must not be zero");
     }
   }
   model->NormalizeQuaternions(model->q_start_);
@@ -160,10 +160,10 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
     const RobotJointInfo& joint = model->robot_[i];
     const double q = model->q_start_[model->nq_o_ + i];
     if (joint.limited && (q < joint.lower - 1e-9 || q > joint.upper + 1e-9)) {
-      throw InputError(file, "start.q_r[" + std::to_string(i) + "]",
-                       "joint '" + joint.name + "' start " + std::to_string(q) +
-                           " outside its range [" + std::to_string(joint.lower) + ", " +
-                           std::to_string(joint.upper) + "]");
+      throw task.FieldError("start.q_r[" + std::to_string(i) + "]",
+                            "joint '" + joint.name + "' start " + std::to_string(q) +
+                                " outside its range [" + std::to_string(joint.lower) + ", " +
+                                std::to_string(joint.upper) + "]");
     }
   }
   return model;

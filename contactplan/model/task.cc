@@ -12,6 +12,27 @@ namespace {
 
 using io::InputError;
 
+// The override among `overridden` that gave `field` (the field itself or an enclosing one).
+const std::string* OverrideOf(const std::set<std::string>& overridden, const std::string& field) {
+  for (const std::string& key : overridden) {
+    if (field == key || field.rfind(key + ".", 0) == 0 || field.rfind(key + "[", 0) == 0) {
+      return &key;
+    }
+  }
+  return nullptr;
+}
+
+// The error for `field` whose node is `node` (its line, when it has one).
+InputError LocatedError(const std::string& file, const std::set<std::string>& overridden,
+                        const YAML::Node& node, const std::string& field,
+                        const std::string& expected) {
+  if (const std::string* key = OverrideOf(overridden, field)) {
+    return InputError("--set " + *key, field, expected);
+  }
+  const int line = node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : -1;
+  return InputError(file, field, expected, line);
+}
+
 // Validates fields of one document, naming the file, the field path and the line of each error.
 // Nodes that came from a --set override are reported against that override, not the file.
 class Reader {
@@ -21,13 +42,7 @@ class Reader {
 
   [[noreturn]] void Fail(const YAML::Node& node, const std::string& field,
                          const std::string& expected) const {
-    for (const std::string& key : overridden_) {
-      if (field == key || field.rfind(key + ".", 0) == 0 || field.rfind(key + "[", 0) == 0) {
-        throw InputError("--set " + key, field, expected);
-      }
-    }
-    const int line = node.IsDefined() && node.Mark().line >= 0 ? node.Mark().line + 1 : -1;
-    throw InputError(file_, field, expected, line);
+    throw LocatedError(file_, overridden_, node, field, expected);
   }
 
   // Fails with "missing" for an absent field (yaml-cpp's invalid node for a missing key).
@@ -39,9 +54,11 @@ class Reader {
                  const std::set<std::string>& allowed) const {
     Require(map, field);
     if (!map.IsMap()) Fail(map, field, "expected a mapping");
+    std::set<std::string> seen;
     for (const auto& kv : map) {
       if (!kv.first.IsScalar()) Fail(kv.first, field, "expected field names, not a nested key");
       const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) Fail(kv.first, Join(field, key), "given once, not repeated");
       if (allowed.count(key) == 0) {
         std::string names;
         for (const std::string& a : allowed) names += (names.empty() ? "" : ", ") + a;
@@ -145,8 +162,10 @@ class Reader {
   std::set<std::string> overridden_;
 };
 
-// Applies "a.b.c=value" to `root`, creating intermediate mappings; returns the key path.
-std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
+// Applies "a.b.c=value" to `root`, creating intermediate mappings; inserts into `overridden` the
+// key path and the path of every mapping it created (errors there are the override's).
+void ApplyOverride(YAML::Node root, const std::string& assignment,
+                   std::set<std::string>* overridden) {
   const size_t eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0) {
     throw InputError("--set " + assignment, "", "expected key.path=value");
@@ -181,6 +200,9 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
     if (!child.IsDefined() || child.IsNull()) {
       parent[parts[i]] = YAML::Node(YAML::NodeType::Map);
       child = parent[parts[i]];
+      std::string created = parts[0];
+      for (size_t k = 1; k <= i; ++k) created += "." + parts[k];
+      overridden->insert(created);
     }
     chain.push_back(child);
   }
@@ -189,7 +211,7 @@ std::string ApplyOverride(YAML::Node root, const std::string& assignment) {
                      "parent of '" + parts.back() + "' is not a mapping");
   }
   chain.back()[parts.back()] = value;
-  return key;
+  overridden->insert(key);
 }
 
 ContactSpec ParseContact(const Reader& r, const YAML::Node& node) {
@@ -297,8 +319,9 @@ GoalSpec ParseGoal(const Reader& r, const YAML::Node& node,
       r.Fail(node["position"], "goal.position", "expected [x, y] or [x, y, z]");
     }
   }
-  if (node["yaw"]) goal.yaw = r.Double(node["yaw"], "goal.yaw");
-  if (node["quaternion"]) {
+  // A null yaw or quaternion is absent (`--set goal.yaw=null` drops the file's yaw).
+  if (node["yaw"] && !node["yaw"].IsNull()) goal.yaw = r.Double(node["yaw"], "goal.yaw");
+  if (node["quaternion"] && !node["quaternion"].IsNull()) {
     goal.quaternion = r.Doubles(node["quaternion"], "goal.quaternion", 4);
     double norm2 = 0.0;
     for (double x : *goal.quaternion) norm2 += x * x;
@@ -336,7 +359,7 @@ TaskSpec ParseTaskDocument(const std::string& text, const std::string& file,
   }
   if (!root.IsMap()) throw InputError(file, "", "expected a YAML mapping at the top level");
   std::set<std::string> overridden;
-  for (const std::string& o : overrides) overridden.insert(ApplyOverride(root, o));
+  for (const std::string& o : overrides) ApplyOverride(root, o, &overridden);
   const Reader r(file, overridden);
   r.CheckKeys(
       root, "",
@@ -344,6 +367,8 @@ TaskSpec ParseTaskDocument(const std::string& text, const std::string& file,
 
   TaskSpec task;
   task.file = file;
+  task.document = root;
+  task.overridden = overridden;
   const std::filesystem::path dir = std::filesystem::path(file).parent_path();
   task.name =
       root["name"] ? r.String(root["name"], "name") : std::filesystem::path(file).stem().string();
@@ -411,6 +436,43 @@ TaskSpec ParseTaskText(const std::string& text, const std::string& file,
     throw InputError(file, "", "unexpected YAML structure: " + e.msg,
                      e.mark.line >= 0 ? e.mark.line + 1 : -1);
   }
+}
+
+io::InputError TaskSpec::FieldError(const std::string& field, const std::string& expected) const {
+  // Walk `field` ("a.b[3].c") down the document as far as it exists. yaml-cpp's Node::operator=
+  // assigns content, so handles are rebound with reset(); lookups go through const nodes, which do
+  // not insert.
+  YAML::Node found;
+  found.reset(document);
+  size_t begin = 0;
+  while (found.IsDefined() && !found.IsNull() && begin < field.size()) {
+    const size_t end = field.find_first_of(".[", begin);
+    const std::string part = field.substr(begin, end == std::string::npos ? end : end - begin);
+    const YAML::Node& parent = found;
+    YAML::Node child;
+    if (!part.empty()) {
+      if (!parent.IsMap() || !parent[part]) break;
+      child.reset(parent[part]);
+    } else {
+      child.reset(parent);
+    }
+    if (end != std::string::npos && field[end] == '[') {
+      const size_t close = field.find(']', end);
+      const std::size_t index = std::stoul(field.substr(end + 1, close - end - 1));
+      const YAML::Node& sequence = child;
+      if (!sequence.IsSequence() || index >= sequence.size()) {
+        found.reset(child);
+        break;
+      }
+      child.reset(sequence[index]);
+      begin = close + 1;
+      if (begin < field.size() && field[begin] == '.') ++begin;
+    } else {
+      begin = end == std::string::npos ? field.size() : end + 1;
+    }
+    found.reset(child);
+  }
+  return LocatedError(file, overridden, found, field, expected);
 }
 
 TaskSpec ParseTaskFile(const std::string& path, const std::vector<std::string>& overrides) {

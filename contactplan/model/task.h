@@ -11,9 +11,12 @@
 
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include "contactplan/io/error.h"
 
 namespace contactplan::model {
 
@@ -68,6 +71,15 @@ struct TaskSpec {
   std::optional<GoalSpec> goal;
   YAML::Node planner;  // Kept as written; each planner validates its own options.
   int seed = 0;
+
+  // Where each field came from, for the errors found after parsing (Model::Load, the planners).
+  YAML::Node document;               // The file's YAML with the overrides applied (null in memory).
+  std::set<std::string> overridden;  // Key paths an override set or created.
+
+  // The io::InputError for `field` (a path as in the messages: "robot.joints[3]",
+  // "start.objects.ball"): named after the `--set KEY` that gave the field or an enclosing one,
+  // else after the file, at the line of the field or of its closest enclosing field.
+  io::InputError FieldError(const std::string& field, const std::string& expected) const;
 };
 
 // Parses `path`; `overrides` are "key.path=value" strings (value in YAML syntax, e.g. "[0, 0.1]")

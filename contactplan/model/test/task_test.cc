@@ -288,6 +288,45 @@ TEST_F(TaskTest, UnknownNamesInTheModelAreRejected) {
   ExpectInputError(Replace(kTask, "[-0.1, 0.0]", "[-3.0, 0.0]"), "start.q_r[0]");
 }
 
+// Model::Load finds these after parsing; the messages still give the line of the field in the
+// task file (kTask's line numbers), or its closest enclosing field.
+TEST_F(TaskTest, ErrorsFoundByTheModelNameTheLineOfTheField) {
+  const auto expect_line = [&](const std::string& text, const std::string& field, int line) {
+    const std::string message = ExpectInputError(text, field);
+    EXPECT_NE(message.find("/task.yaml:" + std::to_string(line) + ": "), std::string::npos)
+        << message;
+  };
+  expect_line(Replace(kTask, "[px, py]", "[px, pz]"), "robot.joints[1]", 3);
+  expect_line(Replace(kTask, "[box, ball]", "[box, cube]"), "objects[1]", 5);
+  expect_line(Replace(kTask, "[-0.1, 0.0]", "[-3.0, 0.0]"), "start.q_r[0]", 9);
+  expect_line(Replace(kTask, "[box, ball]", "[box]"), "robot.joints", 3);
+}
+
+TEST_F(TaskTest, ErrorsInOverriddenFieldsNameTheSetOptionEvenWhenTheModelFindsThem) {
+  const auto expect_set = [&](const std::string& field, const std::string& assignment,
+                              const std::string& option) {
+    const std::string message = ExpectInputError(kTask, field, {assignment});
+    EXPECT_EQ(message.rfind("--set " + option + ": ", 0), 0u) << message;
+  };
+  expect_set("start.q_r[0]", "start.q_r=[-3.0, 0.0]", "start.q_r");
+  expect_set("objects[1]", "objects=[box, cube]", "objects");
+  expect_set("robot.joints[1]", "robot.joints=[px, pz]", "robot.joints");
+  // Mappings that the override created are the override's too.
+  expect_set("simm", "simm.h=0.1", "simm");
+  expect_set("sim.hh", "sim.hh=0.1", "sim.hh");
+  expect_set("goal.tol", "goal.tol.pos=1", "goal.tol");
+}
+
+TEST_F(TaskTest, RepeatedFieldsAreRejectedAtTheRepeat) {
+  std::string message = ExpectInputError(Replace(kTask, "h: 0.05", "h: 0.05\n  h: -5"), "sim.h");
+  EXPECT_NE(message.find("/task.yaml:8: "), std::string::npos) << message;
+  EXPECT_NE(message.find("repeated"), std::string::npos) << message;
+  ExpectInputError(Replace(kTask, "seed: 4", "seed: 4\nseed: -3"), "seed");
+  ExpectInputError(
+      Replace(kTask, "box: [0.25, 0.0, 0.1]", "box: [0.25, 0.0, 0.1]\n    box: [0, 0, 0]"),
+      "start.objects.box");
+}
+
 // Shapes the fuzzer found or that the validation must anticipate: missing required fields,
 // scalars where mappings belong, nested keys.
 TEST_F(TaskTest, StructuralErrorsAreInputErrorsNotCrashes) {

@@ -30,13 +30,13 @@ Eigen::Matrix4d LeftMultiplication(const Eigen::Vector4d& a) {
 
 ObjectGoal::ObjectGoal(const model::Model& model) {
   const model::TaskSpec& task = model.task();
-  if (!task.goal) throw io::InputError(task.file, "goal", "a goal for the planner");
+  if (!task.goal) throw task.FieldError("goal", "a goal for the planner");
   const model::GoalSpec& goal = *task.goal;
   const std::string body =
       goal.object.empty() && task.objects.size() == 1 ? task.objects[0] : goal.object;
   object_ = model.FindObject(body);
   if (object_ == nullptr) {
-    throw io::InputError(task.file, "goal.object", "an object of the task (got '" + body + "')");
+    throw task.FieldError("goal.object", "an object of the task (got '" + body + "')");
   }
   planar_ = object_->kind == model::ObjectKind::kPlanar;
   position_tolerance_m_ = goal.position_tolerance_m;
@@ -46,15 +46,14 @@ ObjectGoal::ObjectGoal(const model::Model& model) {
   const int np = planar_ ? 2 : 3;
   if (goal.position) {
     if (static_cast<int>(goal.position->size()) != np) {
-      throw io::InputError(task.file, "goal.position",
-                           std::to_string(np) + " coordinates for object '" + body + "'");
+      throw task.FieldError("goal.position",
+                            std::to_string(np) + " coordinates for object '" + body + "'");
     }
     for (int i = 0; i < np; ++i) target_[i] = (*goal.position)[static_cast<size_t>(i)];
   }
   if (planar_) {
     if (goal.quaternion) {
-      throw io::InputError(task.file, "goal.quaternion",
-                           "yaw for the planar object '" + body + "'");
+      throw task.FieldError("goal.quaternion", "yaw for the planar object '" + body + "'");
     }
     if (goal.yaw) target_[2] = *goal.yaw;
   } else if (goal.quaternion || goal.yaw) {

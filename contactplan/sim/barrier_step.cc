@@ -883,7 +883,21 @@ void ValidateOptions(const BarrierOptions& options) {
 // unlike Eigen's allFinite).
 bool AllFinite(const Eigen::MatrixXd& m) { return (m.array() * 0.0).sum() == 0.0; }
 
-// Sizes always; finite entries when `check_entries`.
+// The number of dual parameters k_dual for `num_dual_parameters` of k (throws unless ≤ k), and
+// whether the workspace holds a converged solve of a problem shaped like `problem`.
+int DualParameters(int num_dual_parameters, int k) {
+  Require(num_dual_parameters <= k, "num_dual_parameters", [&] {
+    return "at most the tangent's " + std::to_string(k) + " parameters (negative: all)";
+  });
+  return num_dual_parameters < 0 ? k : num_dual_parameters;
+}
+bool HoldsSolution(const StepProblem& problem, const BarrierWorkspace::Buffers& w) {
+  return w.converged && w.num_velocities == problem.num_velocities() &&
+         w.num_contacts == problem.num_contacts() && w.tangent_dim == problem.tangent_dim;
+}
+
+}  // namespace
+
 void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tangent,
                      bool check_entries) {
   const auto k = tangent.dtau.cols();
@@ -922,21 +936,6 @@ void ValidateTangent(const StepProblem& problem, const StepProblemTangentTranspo
                    " matrix (one row per parameter, as dtau_t)";
           });
 }
-
-// The number of dual parameters k_dual for `num_dual_parameters` of k (throws unless ≤ k), and
-// whether the workspace holds a converged solve of a problem shaped like `problem`.
-int DualParameters(int num_dual_parameters, int k) {
-  Require(num_dual_parameters <= k, "num_dual_parameters", [&] {
-    return "at most the tangent's " + std::to_string(k) + " parameters (negative: all)";
-  });
-  return num_dual_parameters < 0 ? k : num_dual_parameters;
-}
-bool HoldsSolution(const StepProblem& problem, const BarrierWorkspace::Buffers& w) {
-  return w.converged && w.num_velocities == problem.num_velocities() &&
-         w.num_contacts == problem.num_contacts() && w.tangent_dim == problem.tangent_dim;
-}
-
-}  // namespace
 
 const char* ToString(BarrierStatus status) {
   switch (status) {

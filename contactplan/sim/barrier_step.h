@@ -181,6 +181,15 @@ bool ComputeBarrierStepDerivatives(const StepProblem& problem,
                                    BarrierWorkspace* workspace, StepDerivatives* derivatives,
                                    int num_dual_parameters = -1);
 
+// Throws io::InputError (field "dtau", "dphi", "dJc"; "dtau_t", "dphi_t") unless the tangent fits
+// `problem`: for k parameters dtau n_v × k, dphi n_c × k and dJc empty or k matrices shaped like
+// Jc (transposed: dtau_t k × n_v, dphi_t k × n_c), with finite entries when `check_entries`. The
+// step solvers' derivatives (here and ExactStepSolver::Differentiate) check their tangent so.
+void ValidateTangent(const StepProblem& problem, const StepProblemTangent& tangent,
+                     bool check_entries = true);
+void ValidateTangent(const StepProblem& problem, const StepProblemTangentTransposed& tangent,
+                     bool check_entries = true);
+
 // F(v) as defined above (+∞ if v is not strictly feasible, then gradient and Hessian are
 // untouched); fills ∇F and ∇²F when non-null. Validates like SolveBarrierStep. For tests and
 // diagnostics: allocates.

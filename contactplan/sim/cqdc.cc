@@ -183,6 +183,14 @@ void CqdcSimulator::BuildProblem(const Eigen::Ref<const Eigen::VectorXd>& q) {
   used_contacts_.clear();
   for (int i = 0; i < contacts_.size(); ++i) {
     if (problem_.tangent_dim == 1 && !contacts_[i].in_plane) continue;
+    // With frozen objects the decision variables are the robot's velocities: a contact without a
+    // robot side has Jc_i = 0 over them, so its constraint e_i ∈ K_i does not involve v (at
+    // φ_i = 0 no v satisfies it strictly, at φ_i < 0 none at all): it is left out.
+    const contact::PairCategory category = contacts_[i].category;
+    if (frozen_objects_ && (category == contact::PairCategory::kObjectEnvironment ||
+                            category == contact::PairCategory::kObjectObject)) {
+      continue;
+    }
     used_contacts_.push_back(i);
   }
   const int nc = static_cast<int>(used_contacts_.size());
@@ -265,18 +273,22 @@ const StepResult& CqdcSimulator::Step(const Eigen::Ref<const Eigen::VectorXd>& q
                                       bool with_derivatives) {
   model_->CheckConfiguration(q, "q");
   model_->CheckCommand(u, "u");
+  // q and u may alias this simulator's result (Step(previous.q_next, previous.u)), which the step
+  // overwrites: everything below reads the copies.
+  q_ = q;
+  u_ = u;
   const int nv = model_->nv(), nr = model_->nq_r();
-  result_.u = u;
+  result_.u = u_;
   model_->ClampCommand(result_.u);
   clamped_.resize(nr);
-  for (int i = 0; i < nr; ++i) clamped_[i] = result_.u[i] != u[i];
+  for (int i = 0; i < nr; ++i) clamped_[i] = result_.u[i] != u_[i];
   result_.tangent_dim = problem_.tangent_dim;
   result_.has_derivatives = false;
   result_.v.setZero(nv);
-  result_.q_next = q;
+  result_.q_next = q_;
   result_.iterations = 0;
 
-  BuildProblem(q);
+  BuildProblem(q_);
   result_.lambda.resize(problem_.num_contacts() * problem_.rows_per_contact());
   result_.lambda.setConstant(std::numeric_limits<double>::quiet_NaN());
   const bool solved = Solve();
@@ -286,11 +298,11 @@ const StepResult& CqdcSimulator::Step(const Eigen::Ref<const Eigen::VectorXd>& q
     result_.v.tail(nr) = v_r;
   }
   if (result_.status == StepStatus::kSolved || result_.status == StepStatus::kMaxIterations) {
-    model_->Integrate(q, result_.v, problem_.h, result_.q_next);
+    model_->Integrate(q_, result_.v, problem_.h, result_.q_next);
   }
   if (!with_derivatives || !solved) return result_;
 
-  ComputeDerivatives(q);
+  ComputeDerivatives(q_);
   return result_;
 }
 
@@ -339,16 +351,21 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
   if (options_.include_dJ_dq) {
     // ∂Jc/∂δ_j by central differences of the contact rows. Each contact is matched in the
     // perturbed set by its geom pair and nearest witness point (narrow phases may reorder points).
+    // A contact that the query finds on one side only (on the other it is beyond the detection
+    // distance) takes the one-sided difference against its rows at q; one found on neither side
+    // gets ∂Jc_i/∂δ_j = 0.
+    const int rows = problem_.rows_per_contact();
     tangent_.dJc.assign(k_total, Eigen::MatrixXd::Zero(problem_.Jc.rows(), num_decision_));
     Eigen::MatrixXd J_plus(problem_.Jc.rows(), num_decision_);
     Eigen::MatrixXd J_minus(problem_.Jc.rows(), num_decision_);
     Eigen::VectorXd q_moved(nq), direction(nv);
     const double step = options_.dJ_dq_step;
-    std::vector<int> matched(used_contacts_.size());
+    std::vector<int> matched_plus(used_contacts_.size()), matched_minus(used_contacts_.size());
     for (int j = 0; j < nv; ++j) {
       direction.setZero();
       direction[j] = 1.0;
       for (int sign : {1, -1}) {
+        std::vector<int>& matched = sign > 0 ? matched_plus : matched_minus;
         model_->Integrate(q, direction, sign * step, q_moved);
         data_.SetConfiguration(q_moved);
         query_->Compute(&data_, &perturbed_contacts_, true);
@@ -370,7 +387,19 @@ void CqdcSimulator::ComputeDerivatives(const Eigen::Ref<const Eigen::VectorXd>& 
         // own basis may switch branches between q and q ± step).
         FillContactRows(perturbed_contacts_, matched, &contacts_, sign > 0 ? J_plus : J_minus);
       }
-      tangent_.dJc[static_cast<size_t>(nr + j)] = (J_plus - J_minus) / (2 * step);
+      Eigen::MatrixXd& dJc = tangent_.dJc[static_cast<size_t>(nr + j)];
+      for (size_t k = 0; k < used_contacts_.size(); ++k) {
+        const bool plus = matched_plus[k] >= 0, minus = matched_minus[k] >= 0;
+        const Eigen::Index first = rows * static_cast<Eigen::Index>(k);
+        auto dJc_k = dJc.middleRows(first, rows);
+        if (plus && minus) {
+          dJc_k = (J_plus.middleRows(first, rows) - J_minus.middleRows(first, rows)) / (2 * step);
+        } else if (plus) {
+          dJc_k = (J_plus.middleRows(first, rows) - problem_.Jc.middleRows(first, rows)) / step;
+        } else if (minus) {
+          dJc_k = (problem_.Jc.middleRows(first, rows) - J_minus.middleRows(first, rows)) / step;
+        }
+      }
     }
     data_.SetConfiguration(q);
   }

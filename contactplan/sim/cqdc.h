@@ -13,9 +13,10 @@
 //   ε = min(h² K_r) / (mass_scale · max diag(M_o))
 //
 // (the reference implementation's rule; mass_scale = 0 freezes the objects: v_o = 0 and only the
-// robot moves). Contacts come from contact::ContactQuery; J_i = [nᵀJ_c/μ; t1ᵀJ_c (; t2ᵀJ_c)],
-// e_i = [φ/(μh), 0 (, 0)], with one tangent for planar tasks (contacts whose normal leaves the x-y
-// plane cannot change under planar motion and are not part of the planar model).
+// robot moves, constrained by the contacts that have a robot side). Contacts come from
+// contact::ContactQuery; J_i = [nᵀJ_c/μ; t1ᵀJ_c (; t2ᵀJ_c)], e_i = [φ/(μh), 0 (, 0)], with one
+// tangent for planar tasks (contacts whose normal leaves the x-y plane cannot change under planar
+// motion and are not part of the planar model).
 //
 // Modes: barrier-smoothed (sim/barrier_step.h, weight κ) or exact (the SOCP, or the pyramid QP,
 // through the conic solver). Contact impulses λ_i are reported in cone coordinates [μ f_n; f_t].
@@ -23,7 +24,9 @@
 // Derivatives at the solution: B = ∂q+/∂u, A = ∂q+/∂q (nq × nq, acting on tangent directions of
 // unit quaternions: A = (D_q E + D_v ∂v*/∂δ) E⁺, with δ the velocity-space perturbation q ⊕ δ), and
 // ∂λ/∂u. In A, ∂φ/∂δ = nᵀJ_c and ∂τ/∂δ = −h K_r on the robot block; the ∂J/∂q term is included on
-// request (by central differences of the contact Jacobians) and τ_g,o, M_o are held fixed.
+// request (by central differences of the contact Jacobians; one-sided for a contact that the
+// contact query finds on one side only, beyond the detection distance on the other) and τ_g,o, M_o
+// are held fixed.
 #pragma once
 
 #include <Eigen/Core>
@@ -133,6 +136,7 @@ class CqdcSimulator {
   std::shared_ptr<const contact::ContactQuery> query_;
   CqdcOptions options_;
   model::Data data_;
+  Eigen::VectorXd q_, u_;  // Step's q and u (unclamped), copied: they may alias result_.
   contact::ContactSet contacts_;
   contact::ContactSet perturbed_contacts_;
   std::vector<bool> clamped_;       // Commands moved onto a joint limit (∂/∂u = 0).

@@ -1,7 +1,10 @@
 #include "contactplan/sim/exact_step.h"
 
 #include <limits>
+#include <stdexcept>
 #include <vector>
+
+#include "contactplan/io/error.h"
 
 namespace contactplan::sim {
 namespace {
@@ -88,12 +91,14 @@ const ExactStepResult& ExactStepSolver::Solve(const StepProblem& problem,
                                                             : problem.num_pyramid_edges()) ==
                                   setup_rows_;
   Assemble(problem, options.cone);
-  if (same_structure) {
+  if (same_structure && options.conic == setup_options_) {
     solver_.UpdateData(conic_);
   } else {
+    // The conic solver takes its options at Setup: new options need a new Setup too.
     solver_.Setup(conic_, options.conic);
+    setup_options_ = options.conic;
     setup_ = true;
-    has_warm_start_ = false;
+    if (!same_structure) has_warm_start_ = false;
   }
   const opt::SolveResult& solved =
       options.warm_start && has_warm_start_ ? solver_.Solve(x0_, s0_, y0_) : solver_.Solve();
@@ -117,6 +122,7 @@ const ExactStepResult& ExactStepSolver::Solve(const StepProblem& problem,
 
 bool ExactStepSolver::Differentiate(const StepProblem& problem, const StepProblemTangent& tangent,
                                     StepDerivatives* derivatives) {
+  ValidateTangent(problem, tangent);
   if (!setup_ || result_.status != opt::SolveStatus::kSolved) return false;
   const int k = static_cast<int>(tangent.dtau.cols());
   const int rows = problem.rows_per_contact();
@@ -152,7 +158,13 @@ bool ExactStepSolver::Differentiate(const StepProblem& problem, const StepProble
       db_.col(c).noalias() -= dconstraint_ * solved.x;
     }
   }
-  solver_.Derivatives(dc_, db_, &solution_);
+  try {
+    solver_.Derivatives(dc_, db_, &solution_);
+  } catch (const io::InputError&) {
+    throw;
+  } catch (const std::runtime_error&) {
+    return false;  // The solution map is not differentiable here (ConicSolver::Derivative).
+  }
   derivatives->dv = solution_.dx;
   derivatives->dlambda.resize(problem.num_contacts() * rows, k);
   for (int c = 0; c < k; ++c) {

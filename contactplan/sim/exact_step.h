@@ -39,14 +39,17 @@ struct ExactStepResult {
 };
 
 // Per-thread solver state: keeps the conic solver's symbolic analysis while the number of contacts
-// stays the same.
+// and the conic options stay the same.
 class ExactStepSolver {
  public:
   // Throws io::InputError for invalid problem data (ValidateStepProblem).
   const ExactStepResult& Solve(const StepProblem& problem, const ExactStepOptions& options);
   // Forgets the previous solution (ExactStepOptions::warm_start): the next Solve starts cold.
   void ClearWarmStart() { has_warm_start_ = false; }
-  // ∂v*/∂p and ∂λ/∂p at the last kSolved solve of `problem`; false when it did not solve.
+  // ∂v*/∂p and ∂λ/∂p at the last kSolved solve of `problem`; false when it did not solve or is
+  // not differentiable there (a singular derivative system: a contact with zero gap and zero
+  // impulse, where the step switches between modes). Throws io::InputError for a tangent that
+  // does not fit `problem` (ValidateTangent).
   bool Differentiate(const StepProblem& problem, const StepProblemTangent& tangent,
                      StepDerivatives* derivatives);
 
@@ -56,6 +59,7 @@ class ExactStepSolver {
   opt::ConicSolver solver_;
   opt::ConicProblem conic_;
   ConeModel cone_ = ConeModel::kIcecream;
+  opt::SolverOptions setup_options_;  // The conic options of the last Setup.
   int setup_rows_ = -1, setup_cols_ = -1;
   bool setup_ = false;
   bool has_warm_start_ = false;

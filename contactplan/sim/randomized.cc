@@ -99,6 +99,9 @@ RandomizedResult RandomizedSmoother::Smooth(const Eigen::VectorXd& q, const Eige
     nl = static_cast<int>(sample.lambda.size());
     ++result.used_samples;
   }
+  // The zeroth-order fit has 1 + n_r unknowns per output: with fewer samples it is underdetermined
+  // and none is used.
+  if (!first_order && result.used_samples < nr + 1) result.used_samples = 0;
   if (result.used_samples == 0) return result;
   result.q_next.setZero(nq);
   result.lambda.setZero(nl);

@@ -30,7 +30,7 @@ namespace contactplan::sim {
 enum class GradientEstimator { kFirstOrder, kZerothOrder };
 
 struct RandomizedOptions {
-  int samples = 100;   // N ≥ 1 (zeroth order needs N > n_r).
+  int samples = 100;   // N ≥ 1 (zeroth order needs N > n_r + 1).
   double sigma = 0.1;  // σ > 0 of the command perturbation.
   uint64_t seed = 0;
   int threads = 0;  // Worker threads; 0: all cores.
@@ -42,9 +42,11 @@ struct RandomizedResult {
   Eigen::MatrixXd B;           // B_ρ (n_q × n_r).
   Eigen::VectorXd lambda;      // λ_ρ.
   Eigen::MatrixXd dlambda_du;  // ∂λ_ρ/∂u.
-  int used_samples = 0;  // Samples whose step solved with finite outputs (and derivatives, for
-                         // first order).
-  int failed_samples = 0;
+  // Samples in the estimates: those whose step solved with finite outputs (and derivatives, for
+  // first order). 0, with the estimates empty, when none did or, zeroth order, fewer than the
+  // n_r + 1 that the fit needs.
+  int used_samples = 0;
+  int failed_samples = 0;  // Samples whose step did not solve or had non-finite outputs.
 };
 
 class RandomizedSmoother {
@@ -53,7 +55,8 @@ class RandomizedSmoother {
   RandomizedSmoother(std::shared_ptr<const model::Model> model, const CqdcOptions& options);
 
   // Throws io::InputError for invalid q, u or options (samples < 1, σ ≤ 0, too few samples for the
-  // zeroth-order fit); the result has used_samples = 0 when no sample solved.
+  // zeroth-order fit); the result has used_samples = 0 and empty estimates when no sample solved,
+  // or (zeroth order) fewer than n_r + 1 did.
   RandomizedResult Smooth(const Eigen::VectorXd& q, const Eigen::VectorXd& u,
                           const RandomizedOptions& options);
 

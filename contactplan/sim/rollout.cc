@@ -45,8 +45,12 @@ std::vector<RolloutResult> BatchRollout(std::shared_ptr<const model::Model> mode
                         std::unique_ptr<CqdcSimulator>& simulator = simulators.local();
                         if (!simulator)
                           simulator = std::make_unique<CqdcSimulator>(model, query, options);
-                        for (size_t i = r.begin(); i != r.end(); ++i)
+                        for (size_t i = r.begin(); i != r.end(); ++i) {
+                          // Cold, so that rollout i does not depend on the rollouts that this
+                          // thread ran before it (CqdcOptions::warm_start).
+                          simulator->ClearWarmStart();
                           results[i] = Rollout(simulator.get(), q0[i], inputs[i]);
+                        }
                       });
   });
   return results;

@@ -26,7 +26,9 @@ RolloutResult Rollout(CqdcSimulator* simulator, const Eigen::VectorXd& q0,
                       const std::vector<Eigen::VectorXd>& inputs);
 
 // Independent rollouts (q0[i], inputs[i]) in parallel on up to `threads` threads (0: all cores),
-// each thread with its own simulator built from (model, query, options).
+// each thread with its own simulator built from (model, query, options). Each rollout starts cold
+// (CqdcSimulator::ClearWarmStart; with options.warm_start its steps warm-start from one another):
+// rollout i equals Rollout on a new simulator, bit for bit.
 std::vector<RolloutResult> BatchRollout(std::shared_ptr<const model::Model> model,
                                         const CqdcOptions& options,
                                         const std::vector<Eigen::VectorXd>& q0,

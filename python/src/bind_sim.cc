@@ -425,7 +425,9 @@ void BindResults(py::module_& m) {
       .def_readonly("B", &RandomizedResult::B, "B_ρ, (nq, nq_r).")
       .def_readonly("lambda_", &RandomizedResult::lambda, "λ_ρ, (n_λ,).")
       .def_readonly("dlambda_du", &RandomizedResult::dlambda_du, "∂λ_ρ/∂u, (n_λ, nq_r).")
-      .def_readonly("used_samples", &RandomizedResult::used_samples, "Samples that solved.")
+      .def_readonly("used_samples", &RandomizedResult::used_samples,
+                    "Samples in the estimates (0, estimates empty: none solved, or too few for the "
+                    "zeroth-order fit).")
       .def_readonly("failed_samples", &RandomizedResult::failed_samples,
                     "Samples left out because their step did not solve.");
 

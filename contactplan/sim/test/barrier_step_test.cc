@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "contactplan/io/error.h"
+#include "contactplan/sim/exact_step.h"
 #include "contactplan/sim/step_problem.h"
 #include "contactplan/sim/test/random_step_problem.h"
 
@@ -624,6 +625,48 @@ TEST(BarrierStep, UncheckedNonFiniteEntriesEndInAFailureStatus) {
   p = RandomStepProblem(4, 2, 2, 71);
   p.Jc.conservativeResize(5, 4);
   EXPECT_THROW(SolveBarrierStep(p, options, &workspace, &result), io::InputError);
+}
+
+// The exact step's conic options apply to every solve, also when the structure is unchanged and
+// the solver keeps its symbolic analysis: a cap of 2 interior-point iterations stops the solve
+// there, as it does on a new solver, and the default cap solves again.
+TEST(ExactStep, NewConicOptionsApplyToAProblemOfTheSameStructure) {
+  const StepProblem p = RandomStepProblem(10, 6, 2, 3);
+  ExactStepOptions solving, capped;
+  capped.conic.max_iterations = 2;
+  ExactStepSolver fresh;
+  EXPECT_EQ(fresh.Solve(p, capped).status, opt::SolveStatus::kMaxIterations);
+  ExactStepSolver solver;
+  const ExactStepResult first = solver.Solve(p, solving);
+  ASSERT_EQ(first.status, opt::SolveStatus::kSolved);
+  ASSERT_GT(first.iterations, 2);
+  const ExactStepResult& stopped = solver.Solve(p, capped);
+  EXPECT_EQ(stopped.status, opt::SolveStatus::kMaxIterations);
+  EXPECT_EQ(stopped.iterations, 2);
+  const ExactStepResult& again = solver.Solve(p, solving);
+  EXPECT_EQ(again.status, opt::SolveStatus::kSolved);
+  EXPECT_EQ(again.v, first.v);
+}
+
+// ExactStepSolver::Differentiate checks the tangent's sizes as the barrier step's derivatives do.
+TEST(ExactStep, DerivativesOfAMisshapenTangentAreInputErrors) {
+  const StepProblem p = RandomStepProblem(4, 2, 1, 61);
+  ExactStepSolver solver;
+  ASSERT_EQ(solver.Solve(p, ExactStepOptions()).status, opt::SolveStatus::kSolved);
+  StepProblemTangent tangent;
+  tangent.dtau = Eigen::MatrixXd::Identity(4, 4);
+  tangent.dphi = Eigen::MatrixXd::Zero(2, 4);
+  StepDerivatives derivatives;
+  EXPECT_TRUE(solver.Differentiate(p, tangent, &derivatives));
+  tangent.dphi.resize(1, 4);
+  EXPECT_THROW(solver.Differentiate(p, tangent, &derivatives), io::InputError);
+  tangent.dphi = Eigen::MatrixXd::Zero(2, 3);
+  EXPECT_THROW(solver.Differentiate(p, tangent, &derivatives), io::InputError);
+  tangent.dphi = Eigen::MatrixXd::Zero(2, 4);
+  tangent.dJc.assign(3, Eigen::MatrixXd::Zero(p.Jc.rows(), p.Jc.cols()));
+  EXPECT_THROW(solver.Differentiate(p, tangent, &derivatives), io::InputError);
+  tangent.dJc.assign(4, Eigen::MatrixXd::Zero(p.Jc.rows() + 1, p.Jc.cols()));
+  EXPECT_THROW(solver.Differentiate(p, tangent, &derivatives), io::InputError);
 }
 
 TEST(StepProblem, ConeFormsFollowTheDesignFormulas) {

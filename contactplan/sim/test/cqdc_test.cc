@@ -193,6 +193,131 @@ TEST(CqdcFrozen, MassScaleZeroFreezesObjects) {
   EXPECT_GT(step.q_next[model->nq_o()] - model->q_start()[model->nq_o()], 0.0);
 }
 
+// Resting on a support, frozen objects (mass_scale = 0) keep the robot's step well posed: the
+// smoothed and the exact step solve, the object stays, and B, ∂λ/∂u and A (with ∂J/∂q) are finite
+// and match central differences of re-solved steps.
+TEST(CqdcFrozen, FrozenObjectOnASupportGivesARobotStepWithDerivatives) {
+  for (const std::string mode : {"smoothed", "exact"}) {
+    const auto model = LoadTask("planar_hand_ball", {"sim.mode=" + mode, "sim.mass_scale=0"});
+    CqdcOptions options = CqdcOptions::FromTask(model->task());
+    options.include_dJ_dq = true;
+    options.barrier.newton_decrement_tol = 1e-20;
+    options.exact.conic.tol_gap_abs = options.exact.conic.tol_gap_rel = 1e-12;
+    options.exact.conic.tol_feas = 1e-12;
+    CqdcSimulator simulator(model, options);
+    const Eigen::VectorXd q = model->q_start();
+    const Eigen::VectorXd u = PressingCommand(*model, 0.02);
+    const int nq = model->nq(), nv = model->nv(), nr = model->nq_r(), nq_o = model->nq_o();
+    const StepResult step = simulator.Step(q, u, true);
+    ASSERT_EQ(step.status, StepStatus::kSolved) << mode << " " << step.solver_status;
+    ASSERT_TRUE(step.has_derivatives) << mode;
+    const int nc = simulator.problem().num_contacts();
+    ASSERT_GT(nc, 0) << mode;
+    EXPECT_EQ(step.q_next.head(nq_o), q.head(nq_o)) << mode;
+    EXPECT_GT((step.q_next - q).tail(nr).norm(), 0.0) << mode;
+    ASSERT_TRUE(step.A.allFinite() && step.B.allFinite() && step.dlambda_du.allFinite()) << mode;
+
+    const double eps = 1e-6;
+    Eigen::MatrixXd B_fd(nq, nr), dlambda_fd(step.lambda.size(), nr);
+    for (int j = 0; j < nr; ++j) {
+      Eigen::VectorXd du = Eigen::VectorXd::Zero(nr);
+      du[j] = eps;
+      const StepResult plus = simulator.Step(q, u + du);
+      ASSERT_EQ(simulator.problem().num_contacts(), nc);
+      const StepResult minus = simulator.Step(q, u - du);
+      B_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+      dlambda_fd.col(j) = (plus.lambda - minus.lambda) / (2 * eps);
+    }
+    EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << mode << "\nB\n" << step.B << "\nfd\n" << B_fd;
+    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4) << mode << "\ndlambda_du\n"
+                                                                << step.dlambda_du << "\nfd\n"
+                                                                << dlambda_fd;
+    Eigen::MatrixXd E(nq, nv);
+    model->ConfigurationJacobian(q, E);
+    Eigen::MatrixXd AE_fd(nq, nv);
+    Eigen::VectorXd q_plus(nq), q_minus(nq);
+    for (int j = 0; j < nv; ++j) {
+      Eigen::VectorXd direction = Eigen::VectorXd::Zero(nv);
+      direction[j] = 1.0;
+      model->Integrate(q, direction, eps, q_plus);
+      model->Integrate(q, direction, -eps, q_minus);
+      const StepResult plus = simulator.Step(q_plus, u);
+      const StepResult minus = simulator.Step(q_minus, u);
+      AE_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+    }
+    EXPECT_LT(RelativeError(step.A * E, AE_fd), 1e-4) << mode << "\nA E\n"
+                                                      << step.A * E << "\nfd\n"
+                                                      << AE_fd;
+  }
+}
+
+// A contact just inside the detection distance δ leaves it on one side of the ∂J/∂q central
+// difference: A (with ∂J/∂q) is still the derivative of the step, here against central differences
+// of re-solved steps small enough that the contact stays on both sides.
+TEST(CqdcDJDq, ContactAtTheDetectionDistanceKeepsABoundedDerivative) {
+  const auto model = LoadTask("planar_pusher_box", {"sim.mode=smoothed"});
+  CqdcOptions options = CqdcOptions::FromTask(model->task());
+  options.include_dJ_dq = true;
+  options.barrier.newton_decrement_tol = 1e-20;
+  CqdcSimulator simulator(model, options);
+  const int nq = model->nq(), nv = model->nv(), nr = model->nq_r(), nq_o = model->nq_o();
+  const double delta = model->task().contact.detection_distance;
+  // The pusher moved straight back (−x) from the box's face, to φ = δ − 0.5 dJ_dq_step.
+  Eigen::VectorXd q = model->q_start();
+  simulator.Step(q, q.tail(nr));
+  ASSERT_EQ(simulator.problem().num_contacts(), 1);
+  q[nq_o] -= delta - simulator.problem().phi[0] - 0.5 * options.dJ_dq_step;
+  Eigen::VectorXd u = q.tail(nr);
+  u[0] += 0.01;
+  const StepResult step = simulator.Step(q, u, true);
+  ASSERT_EQ(step.status, StepStatus::kSolved) << step.solver_status;
+  ASSERT_TRUE(step.has_derivatives);
+  ASSERT_EQ(simulator.problem().num_contacts(), 1);
+  ASSERT_GT(simulator.problem().phi[0], delta - options.dJ_dq_step);
+
+  const double eps = 1e-7;  // Below δ − φ: the contact stays in the model.
+  Eigen::MatrixXd E(nq, nv);
+  model->ConfigurationJacobian(q, E);
+  Eigen::MatrixXd AE_fd(nq, nv);
+  Eigen::VectorXd q_plus(nq), q_minus(nq);
+  for (int j = 0; j < nv; ++j) {
+    Eigen::VectorXd direction = Eigen::VectorXd::Zero(nv);
+    direction[j] = 1.0;
+    model->Integrate(q, direction, eps, q_plus);
+    model->Integrate(q, direction, -eps, q_minus);
+    const StepResult plus = simulator.Step(q_plus, u);
+    ASSERT_EQ(simulator.problem().num_contacts(), 1) << "direction " << j;
+    const StepResult minus = simulator.Step(q_minus, u);
+    ASSERT_EQ(simulator.problem().num_contacts(), 1) << "direction " << j;
+    AE_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+  }
+  EXPECT_LT(RelativeError(step.A * E, AE_fd), 1e-4) << "A E\n" << step.A * E << "\nfd\n" << AE_fd;
+}
+
+// Step may be given its own previous result (q_next, the clamped u): it gives the step from copies
+// of them, bit for bit, on a simulator with the same history.
+TEST(CqdcAliasing, StepFromThePreviousResultEqualsStepFromACopy) {
+  for (const std::string mode : {"smoothed", "exact"}) {
+    const auto model = LoadTask("allegro_hand_ball", {"sim.mode=" + mode});
+    const CqdcOptions options = CqdcOptions::FromTask(model->task());
+    CqdcSimulator aliased(model, options), copied(model, options);
+    Eigen::VectorXd u = model->u_start();
+    for (int i = 0; i < u.size(); ++i) u[i] += 0.05 * ((i % 2 == 0) ? 1.0 : -1.0);
+    const StepResult& previous = aliased.Step(model->q_start(), u);
+    ASSERT_EQ(previous.status, StepStatus::kSolved) << mode;
+    const Eigen::VectorXd q_next = previous.q_next, u_clamped = previous.u;
+    ASSERT_EQ(copied.Step(model->q_start(), u).q_next, q_next) << mode;
+    const StepResult& reference = copied.Step(q_next, u_clamped, true);
+    const StepResult& step = aliased.Step(previous.q_next, previous.u, true);
+    ASSERT_EQ(reference.status, StepStatus::kSolved) << mode;
+    ASSERT_TRUE(step.has_derivatives) << mode;
+    EXPECT_EQ(step.q_next, reference.q_next) << mode;
+    EXPECT_EQ(step.u, reference.u) << mode;
+    EXPECT_EQ(step.A, reference.A) << mode;
+    EXPECT_EQ(step.B, reference.B) << mode;
+  }
+}
+
 // Out of contact the robot reaches its command in one step (Q_r = h² K_r, τ_r = h K_r (u − q_r)).
 TEST(CqdcFreeMotion, RobotReachesItsCommandOutOfContact) {
   const auto model = LoadTask("planar_pusher_box", {"sim.mode=exact"});

@@ -159,6 +159,72 @@ TEST_F(RandomizedTest, BadOptionsAreInputErrors) {
   EXPECT_THROW(smoother.Smooth(q_, u_, options), io::InputError);
 }
 
+// Samples that fail leave too few for the zeroth-order fit (n_r + 1 unknowns per output): the
+// result reports no used samples and empty estimates instead of an underdetermined fit. A Newton
+// cap of 3 leaves 2 of these 8 samples solved, as the first-order estimate (no minimum) counts.
+TEST_F(RandomizedTest, ZerothOrderFitWithTooFewSolvedSamplesReportsNoUsedSamples) {
+  CqdcOptions capped = options_;
+  capped.mode = model::StepMode::kSmoothed;
+  capped.barrier.max_newton_iterations = 3;
+  capped.barrier.continuation = ContinuationMode::kNever;
+  RandomizedSmoother smoother(model_, capped);
+  RandomizedOptions options;
+  options.samples = 8;
+  options.sigma = 0.05;
+  options.seed = 1;
+  options.threads = 1;
+  const RandomizedResult first = smoother.Smooth(q_, u_, options);
+  ASSERT_GT(first.used_samples, 0);
+  ASSERT_LT(first.used_samples, model_->nq_r() + 1);
+  ASSERT_EQ(first.q_next.size(), model_->nq());
+  options.estimator = GradientEstimator::kZerothOrder;
+  const RandomizedResult zeroth = smoother.Smooth(q_, u_, options);
+  EXPECT_EQ(zeroth.used_samples, 0);
+  EXPECT_EQ(zeroth.failed_samples, options.samples - first.used_samples);
+  EXPECT_EQ(zeroth.q_next.size(), 0);
+  EXPECT_EQ(zeroth.B.size(), 0);
+  EXPECT_EQ(zeroth.lambda.size(), 0);
+  EXPECT_EQ(zeroth.dlambda_du.size(), 0);
+}
+
+// With warm-started steps, each rollout of a batch still starts cold: for 1 and 2 threads every
+// rollout equals, bit for bit, the rollout on a new simulator.
+TEST_F(RandomizedTest, WarmStartedBatchRolloutsEqualRolloutsOnNewSimulators) {
+  CqdcOptions warm = options_;
+  warm.mode = model::StepMode::kSmoothed;
+  warm.warm_start = true;
+  std::vector<Eigen::VectorXd> q0;
+  std::vector<std::vector<Eigen::VectorXd>> inputs;
+  for (int i = 0; i < 6; ++i) {
+    q0.push_back(q_);
+    Eigen::VectorXd u = model_->u_start();
+    std::vector<Eigen::VectorXd> sequence;
+    for (int k = 0; k < 3; ++k) {
+      u[0] += 0.01 * (i + 1);
+      u[1] += 0.003 * (i - 3);
+      sequence.push_back(u);
+    }
+    inputs.push_back(sequence);
+  }
+  std::vector<RolloutResult> fresh;
+  for (size_t i = 0; i < q0.size(); ++i) {
+    CqdcSimulator simulator(model_, warm);
+    fresh.push_back(Rollout(&simulator, q0[i], inputs[i]));
+    ASSERT_EQ(fresh.back().status, StepStatus::kSolved) << i;
+  }
+  for (int threads : {1, 2}) {
+    const std::vector<RolloutResult> batch = BatchRollout(model_, warm, q0, inputs, threads);
+    ASSERT_EQ(batch.size(), q0.size());
+    for (size_t i = 0; i < q0.size(); ++i) {
+      ASSERT_EQ(batch[i].q.size(), fresh[i].q.size()) << threads << " threads, rollout " << i;
+      for (size_t k = 0; k < batch[i].q.size(); ++k) {
+        EXPECT_EQ(batch[i].q[k], fresh[i].q[k]) << threads << " threads, rollout " << i;
+      }
+      EXPECT_EQ(batch[i].lambda, fresh[i].lambda) << threads << " threads, rollout " << i;
+    }
+  }
+}
+
 TEST_F(RandomizedTest, BatchRolloutEqualsSequentialRollouts) {
   std::vector<Eigen::VectorXd> q0;
   std::vector<std::vector<Eigen::VectorXd>> inputs;

@@ -9,4 +9,6 @@ if(CONTACTPLAN_BUILD_TESTS)
   contactplan_add_test(plan_trajopt_test SOURCES test/trajopt_test.cc LIBS contactplan_plan_local)
   contactplan_add_test(plan_mpc_test SOURCES test/mpc_test.cc LIBS contactplan_plan_local)
   contactplan_add_test(plan_goal_set_test SOURCES test/goal_set_test.cc LIBS contactplan_plan_local)
+  contactplan_add_test(plan_planner_options_test SOURCES test/planner_options_test.cc
+                       LIBS contactplan_plan_local)
 endif()

@@ -1,6 +1,7 @@
 #include "contactplan/plan/local/mpc.h"
 
 #include <chrono>
+#include <cmath>
 #include <sstream>
 #include <utility>
 
@@ -49,18 +50,23 @@ std::string MpcResult::summary() const {
   return out.str();
 }
 
+void CheckMpcOptions(const MpcOptions& options) {
+  CheckTrajoptOptions(options.trajopt);
+  if (options.max_steps < 1) throw io::InputError("", "planner.steps", "an integer >= 1");
+  if (options.goal_hold_steps < 1) {
+    throw io::InputError("", "planner.goal_hold_steps", "an integer >= 1");
+  }
+  if (!(std::isfinite(options.time_limit_s) && options.time_limit_s > 0)) {
+    throw io::InputError("", "planner.mpc_time_limit_s", "a finite time > 0");
+  }
+}
+
 MpcController::MpcController(std::shared_ptr<const model::Model> model, const MpcOptions& options)
     : model_(std::move(model)),
       options_(options),
       optimizer_(model_, options.trajopt),
       plant_simulator_(model_, sim::CqdcOptions::FromTask(model_->task())) {
-  if (options_.max_steps < 1) throw io::InputError("", "planner.steps", "an integer >= 1");
-  if (options_.goal_hold_steps < 1) {
-    throw io::InputError("", "planner.goal_hold_steps", "an integer >= 1");
-  }
-  if (!(options_.time_limit_s > 0)) {
-    throw io::InputError("", "planner.mpc_time_limit_s", "a time > 0");
-  }
+  CheckMpcOptions(options_);
   if (options_.plant == PlantKind::kMujoco) {
     mujoco_ = std::make_unique<sim::MujocoPlant>(model_, options_.plant_options);
   }

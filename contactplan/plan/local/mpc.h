@@ -43,6 +43,9 @@ struct MpcOptions {
   sim::PlantOptions plant_options;  // MuJoCo plant (timestep, its own wall-time cap).
 };
 
+// CheckTrajoptOptions(options.trajopt), then the MPC's own options (same errors).
+void CheckMpcOptions(const MpcOptions& options);
+
 enum class MpcStatus {
   kGoalReached,    // The observed object was held within the goal's tolerances.
   kMaxSteps,       // max_steps executed without reaching the goal.

@@ -13,8 +13,8 @@ class Reader {
  public:
   explicit Reader(const model::TaskSpec& task) : task_(task), node_(task.planner) {}
 
-  void Fail(const YAML::Node& node, const std::string& key, const std::string& expected) const {
-    throw io::InputError(task_.file, "planner." + key, expected, node.Mark().line + 1);
+  [[noreturn]] void Fail(const std::string& key, const std::string& expected) const {
+    throw task_.FieldError("planner." + key, expected);
   }
 
   template <typename T>
@@ -25,18 +25,22 @@ class Reader {
     try {
       *value = node.as<T>();
     } catch (const YAML::Exception&) {
-      Fail(node, key,
-           std::is_same<T, std::string>::value ? "a string"
-           : std::is_same<T, bool>::value      ? "true or false"
-           : std::is_integral<T>::value        ? "an integer"
-                                               : "a number");
+      Fail(key, std::is_same<T, std::string>::value ? "a string"
+                : std::is_same<T, bool>::value      ? "true or false"
+                : std::is_integral<T>::value        ? "an integer"
+                                                    : "a number");
     }
   }
 
   void CheckKnown() const {
+    if (!node_.IsDefined() || node_.IsNull()) return;
+    if (!node_.IsMap()) throw task_.FieldError("planner", "a mapping of planner options");
+    std::set<std::string> given;
     for (const auto& entry : node_) {
-      const std::string key = entry.first.as<std::string>();
-      if (seen_.count(key) == 0) Fail(entry.first, key, "a known planner option");
+      if (!entry.first.IsScalar()) throw task_.FieldError("planner", "option names as keys");
+      const std::string key = entry.first.Scalar();
+      if (seen_.count(key) == 0) Fail(key, "a known planner option");
+      if (!given.insert(key).second) Fail(key, "given once, not repeated");
     }
   }
 
@@ -61,6 +65,7 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   reader.Read("trust_radius", &t.trust_radius);
   reader.Read("min_trust_radius", &t.min_trust_radius);
   reader.Read("max_trust_radius", &t.max_trust_radius);
+  reader.Read("accept_ratio", &t.accept_ratio);
   reader.Read("cost_tolerance", &t.cost_tolerance);
   reader.Read("running_weight", &t.running_weight);
   reader.Read("input_weight", &t.input_weight);
@@ -79,27 +84,27 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   std::string plant_name = ToString(m.plant);
   reader.Read("plant", &plant_name);
   reader.CheckKnown();
-  try {
-    t.model = ParseLocalModelKind(model_name, "planner.model");
-    m.plant = ParsePlantKind(plant_name, "planner.plant");
-  } catch (const io::InputError& e) {
-    throw io::InputError(task.file, e.field(), e.expected());
-  }
   if (!(solver_tolerance > 0) || !(solver_tolerance < 1)) {
-    reader.Fail(task.planner["solver_tolerance"], "solver_tolerance", "a tolerance in (0, 1)");
+    reader.Fail("solver_tolerance", "a tolerance in (0, 1)");
   }
   t.solver.tol_gap_abs = t.solver.tol_gap_rel = t.solver.tol_feas = solver_tolerance;
-  if (iterations_per_step < 1) {
-    throw io::InputError(task.file, "planner.iterations_per_step", "an integer >= 1");
-  }
+  if (iterations_per_step < 1) reader.Fail("iterations_per_step", "an integer >= 1");
   t.randomized.samples = task.sim.randomized_samples;
   t.randomized.sigma = task.sim.randomized_sigma;
   t.randomized.seed = static_cast<uint64_t>(task.seed);
   PlannerOptions options;
-  options.trajopt = t;
-  options.mpc = m;
-  options.mpc.trajopt = t;
-  options.mpc.trajopt.max_iterations = iterations_per_step;
+  try {
+    t.model = ParseLocalModelKind(model_name, "planner.model");
+    m.plant = ParsePlantKind(plant_name, "planner.plant");
+    options.trajopt = t;
+    options.mpc = m;
+    options.mpc.trajopt = t;
+    options.mpc.trajopt.max_iterations = iterations_per_step;
+    CheckTrajoptOptions(options.trajopt);
+    CheckMpcOptions(options.mpc);
+  } catch (const io::InputError& e) {
+    throw task.FieldError(e.field(), e.expected());
+  }
   return options;
 }
 

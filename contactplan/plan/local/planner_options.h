@@ -10,6 +10,7 @@
 //     iterations_per_step: 3     # trajopt iterations per MPC step
 //     time_limit_s: 30           # one trajopt solve
 //     trust_radius: 0.05         # initial ε; also min_trust_radius, max_trust_radius
+//     accept_ratio: 0.1          # ρ = actual / predicted decrease needed to accept a step
 //     cost_tolerance: 1e-3
 //     running_weight: 0.1
 //     input_weight: 1.0

@@ -19,29 +19,6 @@ double SecondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-void CheckOptions(const TrajoptOptions& o) {
-  auto require = [](bool ok, const char* field, const char* expected) {
-    if (!ok) throw io::InputError("", std::string("planner.") + field, expected);
-  };
-  require(o.horizon >= 1, "horizon", "an integer >= 1");
-  require(o.max_iterations >= 1, "iterations", "an integer >= 1");
-  require(o.time_limit_s > 0, "time_limit_s", "a time > 0");
-  require(o.min_trust_radius > 0 && o.trust_radius >= o.min_trust_radius &&
-              o.max_trust_radius >= o.trust_radius,
-          "trust_radius", "0 < min_trust_radius <= trust_radius <= max_trust_radius");
-  require(o.accept_ratio > 0 && o.accept_ratio <= o.shrink_ratio && o.shrink_ratio < o.grow_ratio,
-          "accept_ratio", "0 < accept_ratio <= shrink_ratio < grow_ratio");
-  require(o.shrink_factor > 0 && o.shrink_factor < 1, "shrink_factor", "a factor in (0, 1)");
-  require(o.grow_factor > 1, "grow_factor", "a factor > 1");
-  require(o.cost_tolerance >= 0 && o.relative_decrease_tolerance >= 0, "cost_tolerance",
-          "tolerances >= 0");
-  require(o.running_weight >= 0 && o.input_weight > 0 && o.proximal_weight >= 0, "input_weight",
-          "input_weight > 0, running_weight >= 0, proximal_weight >= 0");
-  require(o.max_command_offset >= 0, "max_command_offset", "an offset >= 0 (0: no limit)");
-  require(o.kappa_start >= 0 && o.kappa_end >= 0 && o.kappa_iterations >= 0, "kappa_start",
-          "kappa_start, kappa_end >= 0 (0: the task's kappa), kappa_iterations >= 0");
-}
-
 void AddBlock(std::vector<Eigen::Triplet<double>>* triplets, int row, int col,
               const Eigen::MatrixXd& block, double scale) {
   for (int j = 0; j < block.cols(); ++j) {
@@ -52,6 +29,44 @@ void AddBlock(std::vector<Eigen::Triplet<double>>* triplets, int row, int col,
 }
 
 }  // namespace
+
+void CheckTrajoptOptions(const TrajoptOptions& o) {
+  const auto require = [](bool ok, const char* key, const char* expected) {
+    if (!ok) throw io::InputError("", std::string("planner.") + key, expected);
+  };
+  const auto finite = [](double x) { return std::isfinite(x); };
+  require(o.horizon >= 1, "horizon", "an integer >= 1");
+  require(o.max_iterations >= 1, "iterations", "an integer >= 1");
+  require(finite(o.time_limit_s) && o.time_limit_s > 0, "time_limit_s", "a finite time > 0");
+  require(finite(o.min_trust_radius) && o.min_trust_radius > 0, "min_trust_radius",
+          "a finite radius > 0");
+  require(finite(o.max_trust_radius) && o.max_trust_radius >= o.min_trust_radius,
+          "max_trust_radius", "a finite radius >= min_trust_radius");
+  require(o.trust_radius >= o.min_trust_radius && o.trust_radius <= o.max_trust_radius,
+          "trust_radius", "a radius in [min_trust_radius, max_trust_radius]");
+  require(finite(o.shrink_ratio) && finite(o.grow_ratio) && o.shrink_ratio < o.grow_ratio,
+          "shrink_ratio", "shrink_ratio < grow_ratio, both finite");
+  require(o.accept_ratio > 0 && o.accept_ratio <= o.shrink_ratio, "accept_ratio",
+          "a ratio in (0, shrink_ratio]");
+  require(o.shrink_factor > 0 && o.shrink_factor < 1, "shrink_factor", "a factor in (0, 1)");
+  require(finite(o.grow_factor) && o.grow_factor > 1, "grow_factor", "a finite factor > 1");
+  require(finite(o.cost_tolerance) && o.cost_tolerance >= 0, "cost_tolerance",
+          "a finite tolerance >= 0");
+  require(finite(o.relative_decrease_tolerance) && o.relative_decrease_tolerance >= 0,
+          "relative_decrease_tolerance", "a finite tolerance >= 0");
+  require(finite(o.running_weight) && o.running_weight >= 0, "running_weight",
+          "a finite weight >= 0");
+  require(finite(o.input_weight) && o.input_weight > 0, "input_weight", "a finite weight > 0");
+  require(finite(o.proximal_weight) && o.proximal_weight >= 0, "proximal_weight",
+          "a finite weight >= 0");
+  require(finite(o.max_command_offset) && o.max_command_offset >= 0, "max_command_offset",
+          "a finite offset >= 0 (0: no limit)");
+  require(finite(o.kappa_start) && o.kappa_start >= 0, "kappa_start",
+          "a finite barrier weight >= 0 (0: the task's kappa)");
+  require(finite(o.kappa_end) && o.kappa_end >= 0, "kappa_end",
+          "a finite barrier weight >= 0 (0: kappa_start)");
+  require(o.kappa_iterations >= 0, "kappa_iterations", "an integer >= 0 (0: iterations)");
+}
 
 const char* ToString(TrajoptStatus status) {
   switch (status) {
@@ -217,7 +232,7 @@ TrajectoryOptimizer::TrajectoryOptimizer(std::shared_ptr<const model::Model> mod
       goal_(*model_),
       simulator_(model_, sim::CqdcOptions::FromTask(model_->task())),
       builder_(model_, LocalModelOptions{options.model, options.randomized}) {
-  CheckOptions(options_);
+  CheckTrajoptOptions(options_);
 }
 
 double TrajectoryOptimizer::KappaAt(int iteration) const {
@@ -368,6 +383,7 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
     iteration.solver_status = opt::ToString(solution.status);
     iteration.candidate_cost = std::numeric_limits<double>::quiet_NaN();
     if (solution.status != opt::SolveStatus::kSolved) {
+      iteration.predicted_cost = iteration.ratio = std::numeric_limits<double>::quiet_NaN();
       epsilon *= options_.shrink_factor;
       result.iterations.push_back(iteration);
       if (progress_) progress_(i, iteration, SecondsSince(start));
@@ -426,6 +442,10 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
       result.status = TrajoptStatus::kTrustRegionCollapsed;
       break;
     }
+  }
+  // The last iteration's accepted step may have reached the tolerance.
+  if (result.status == TrajoptStatus::kMaxIterations && cost <= options_.cost_tolerance) {
+    result.status = TrajoptStatus::kConverged;
   }
   result.time_s = SecondsSince(start);
   return result;

@@ -77,6 +77,10 @@ struct TrajoptOptions {
   bool warm_start = true;
 };
 
+// Throws io::InputError("", "planner.<key>", expected) for the first option out of its range or
+// not finite.
+void CheckTrajoptOptions(const TrajoptOptions& options);
+
 enum class TrajoptStatus {
   kConverged,             // J ≤ cost_tolerance or the predicted decrease fell below tolerance.
   kMaxIterations,         // max_iterations reached.

@@ -160,5 +160,47 @@ TEST(Trajopt, IterationAndTimeCapsEndWithAStatus) {
   EXPECT_EQ(result.u.size(), 4u);
 }
 
+// The tolerance test also covers the cost that the last iteration's accepted step reached.
+TEST(Trajopt, ReachingTheCostToleranceOnTheLastIterationIsConvergence) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
+  TrajoptOptions options;
+  options.horizon = 4;
+  options.max_iterations = 2;
+  options.cost_tolerance = 0;
+  options.relative_decrease_tolerance = 0;
+  const TrajoptResult free_run =
+      TrajectoryOptimizer(model, options).Solve(model->q_start(), model->u_start(), {});
+  ASSERT_EQ(free_run.iterations.size(), 2u) << free_run.summary();
+  ASSERT_TRUE(free_run.iterations.back().accepted) << free_run.summary();
+  ASSERT_LT(free_run.cost, free_run.iterations.back().cost);
+
+  options.cost_tolerance = free_run.cost;
+  const TrajoptResult result =
+      TrajectoryOptimizer(model, options).Solve(model->q_start(), model->u_start(), {});
+  EXPECT_EQ(result.iterations.size(), 2u);
+  EXPECT_EQ(result.cost, free_run.cost);
+  EXPECT_EQ(result.status, TrajoptStatus::kConverged) << result.summary();
+}
+
+// An iteration whose subproblem did not solve has no prediction: its predicted cost and ratio are
+// NaN (written as null), not 0.
+TEST(Trajopt, AnUnsolvedSubproblemHasNoPredictionOrRatio) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
+  TrajoptOptions options;
+  options.horizon = 4;
+  options.max_iterations = 2;
+  options.solver.max_iterations = 1;
+  const TrajoptResult result =
+      TrajectoryOptimizer(model, options).Solve(model->q_start(), model->u_start(), {});
+  ASSERT_FALSE(result.iterations.empty());
+  for (const TrajoptIteration& it : result.iterations) {
+    EXPECT_NE(it.solver_status, "solved");
+    EXPECT_TRUE(std::isnan(it.predicted_cost)) << it.predicted_cost;
+    EXPECT_TRUE(std::isnan(it.ratio)) << it.ratio;
+    EXPECT_TRUE(std::isnan(it.candidate_cost)) << it.candidate_cost;
+    EXPECT_FALSE(it.accepted);
+  }
+}
+
 }  // namespace
 }  // namespace contactplan::plan

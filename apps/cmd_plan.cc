@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,7 +29,7 @@ namespace {
 struct PlanArgs {
   TaskArgs task;
   std::string planner = "mpc";
-  int seed = -1;
+  std::optional<int> seed;  // --seed; the task's seed when not given.
   std::string model;
   std::string plant;
   double settle_time_s = 0.5;
@@ -40,9 +41,14 @@ struct PlanArgs {
 
 using Clock = std::chrono::steady_clock;
 
+// The longest --settle [s]: the MuJoCo validation holds the last command for it without a
+// wall-time limit.
+constexpr double kMaxSettleTimeS = 60.0;
+
 nlohmann::json IterationJson(const plan::TrajoptIteration& it) {
   return {{"cost", it.cost},
-          {"predicted_cost", it.predicted_cost},
+          {"predicted_cost",
+           std::isfinite(it.predicted_cost) ? nlohmann::json(it.predicted_cost) : nlohmann::json()},
           {"candidate_cost",
            std::isfinite(it.candidate_cost) ? nlohmann::json(it.candidate_cost) : nlohmann::json()},
           {"ratio", std::isfinite(it.ratio) ? nlohmann::json(it.ratio) : nlohmann::json()},
@@ -177,10 +183,16 @@ int RunPlan(const PlanArgs& args) {
   plan::LocalPlanOptions options;
   options.planner = plan::ParsePlannerKind(args.planner, "--planner");
   TaskArgs task_args = args.task;
-  if (args.seed >= 0) task_args.overrides.push_back("seed=" + std::to_string(args.seed));
+  if (args.seed) {
+    if (*args.seed < 0) throw io::InputError("", "--seed", "an integer >= 0");
+    task_args.overrides.push_back("seed=" + std::to_string(*args.seed));
+  }
   if (!args.model.empty()) task_args.overrides.push_back("planner.model=" + args.model);
   if (!args.plant.empty()) task_args.overrides.push_back("planner.plant=" + args.plant);
-  if (!(args.settle_time_s >= 0)) throw io::InputError("", "--settle", "a time >= 0");
+  // Also rejects NaN and infinity; the bound keeps the settle's MuJoCo step count small.
+  if (!(args.settle_time_s >= 0 && args.settle_time_s <= kMaxSettleTimeS)) {
+    throw io::InputError("", "--settle", "a time in [0, 60] s");
+  }
   options.settle_time_s = args.settle_time_s;
   const auto model = LoadTaskModel(task_args);
   options.planner_options = plan::ParsePlannerOptions(model->task());
@@ -321,14 +333,15 @@ void RegisterPlanCommands(CLI::App* app, int* exit_code) {
   auto args = std::make_shared<PlanArgs>();
   AddTaskOptions(command, &args->task);
   command->add_option("--planner", args->planner, "mpc | trajopt")->capture_default_str();
-  command->add_option("--seed", args->seed, "Override the task's seed");
+  command->add_option("--seed", args->seed, "Override the task's seed (an integer >= 0)");
   command->add_option("--model", args->model,
                       "Local model: motion_set | exact_taylor | smoothed_taylor | randomized "
                       "(default: planner.model)");
   command->add_option("--plant", args->plant, "MPC plant: mujoco | cqdc (default: planner.plant)");
   command
       ->add_option("--settle", args->settle_time_s,
-                   "MuJoCo validation: hold the last command this long before measuring [s]")
+                   "MuJoCo validation: hold the last command this long before measuring [s], "
+                   "0 to 60")
       ->capture_default_str();
   command->add_option("--out", args->out,
                       "Write DIR/result.json, DIR/plan.html and DIR/{cost,error,plan}.svg");

@@ -84,7 +84,10 @@ void WritePathData(const json& frames, size_t row, const fs::path& path) {
   }
 }
 
+// Whether `key` is a number > 0 in each of `iterations` and there is at least one (a log axis
+// needs a value to scale).
 bool AllPositive(const json& iterations, const std::string& key) {
+  if (iterations.empty()) return false;
   for (const json& it : iterations) {
     if (!it.at(key).is_number() || !(it.at(key).get<double>() > 0.0)) return false;
   }
@@ -146,9 +149,11 @@ std::vector<std::string> WritePlots(const json& result, const std::string& dir) 
             "set y2label 'trust radius'\nset ytics nomirror\nset y2tics\n";
   if (AllPositive(iterations, "cost")) script += "set logscale y\n";
   if (AllPositive(iterations, "trust_radius")) script += "set logscale y2\n";
+  // Without iterations, gnuplot rejects a plot with no defined point ("all points y value
+  // undefined"): a constant outside fixed ranges draws empty axes under the label instead.
   script += iterations.empty()
-                ? "set label 'no iterations' at graph 0.5, 0.5 center\n"
-                  "plot [0:1] NaN notitle\nunset label\n"
+                ? "set label 'no trust-region iterations' at graph 0.5, 0.5 center\n"
+                  "set y2range [0:1]\nplot [0:1] [0:1] 2 notitle\nunset label\nset autoscale y2\n"
                 : "plot 'cost.dat' using 1:2 with linespoints lw 2 lc '#1f77b4' title 'cost', \\\n"
                   "     '' using 1:3 axes x1y2 with lines dt 2 lw 2 lc '#d62728' "
                   "title 'trust radius'\n";

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -122,6 +123,42 @@ TEST_F(CliPlanTest, UnknownPlannerOptionIsBadInput) {
   EXPECT_EQ(RunCliExitCode("plan " + Task("planar_pusher_box") + " --set planner.warm_start=7"), 2);
 }
 
+TEST_F(CliPlanTest, RunWithoutIterationsWritesThePlots) {
+  // The box starts on the goal: MPC holds it at the first observation, no trust-region iteration.
+  const contactplan::cli::test::CliRun run = contactplan::cli::test::RunCli(
+      "plan " + Task("planar_pusher_box") +
+      " --set goal.position=[0,0] --set planner.goal_hold_steps=1 --seed 4 --settle 60 --out " +
+      dir_.string());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json result = Result();
+  EXPECT_TRUE(result["iterations"].empty());
+  EXPECT_EQ(result["seed"], 4);
+  EXPECT_EQ(result["validation"]["settle_time_s"], 60.0);
+  std::ifstream in(dir_ / "cost.svg");
+  const std::string cost((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(cost.find("no trust-region iterations"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "error.svg"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "plan.svg"));
+}
+
+TEST_F(CliPlanTest, SettleAndSeedOutOfRangeAreBadInput) {
+  // On the goal from the start, so that a run that wrongly goes ahead ends at once.
+  const std::string plan = "plan " + Task("planar_pusher_box") +
+                           " --set goal.position=[0,0] --set planner.goal_hold_steps=1 --no-html "
+                           "--no-plots --out " +
+                           dir_.string();
+  for (const char* settle : {"inf", "1e30", "60.5", "-1"}) {
+    const contactplan::cli::test::CliRun run =
+        contactplan::cli::test::RunCli(plan + " --settle " + settle);
+    EXPECT_EQ(run.exit_code, 2) << settle << ": " << run.output;
+    EXPECT_NE(run.output.find("--settle"), std::string::npos) << run.output;
+  }
+  const contactplan::cli::test::CliRun run = contactplan::cli::test::RunCli(plan + " --seed -3");
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("--seed"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(dir_ / "result.json"));
+}
+
 TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
   // On the CQDC plant, so that the plant and the MuJoCo verdicts are separate numbers.
   const contactplan::cli::test::CliRun bench = contactplan::cli::test::RunCli(
@@ -184,6 +221,24 @@ TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
 TEST(CliBenchMpcTest, UnknownPlantOrModelIsBadInput) {
   EXPECT_EQ(RunCliExitCode("bench mpc --task planar_hand_ball --goals 1 --plant drake"), 2);
   EXPECT_EQ(RunCliExitCode("bench mpc --task planar_hand_ball --goals 1 --model taylor"), 2);
+}
+
+TEST(CliBenchMpcTest, UnreadableOrMalformedGoalSetIsBadInputNamingTheFile) {
+  const std::filesystem::path dir =
+      contactplan::cli::test::MakeTestDirectory("contactplan_cli_bench");
+  const contactplan::cli::test::CliRun directory =
+      contactplan::cli::test::RunCli("bench mpc --task " + dir.string() + " --goals 1");
+  EXPECT_EQ(directory.exit_code, 2) << directory.output;
+  EXPECT_NE(directory.output.find(dir.string()), std::string::npos) << directory.output;
+  const std::string set = (dir / "set.yaml").string();
+  std::ofstream(set) << "task: " << contactplan::cli::test::SourceDir()
+                     << "/tasks/planar_pusher_box.yaml\ngenerator: {a: 1}\n";
+  const contactplan::cli::test::CliRun malformed =
+      contactplan::cli::test::RunCli("bench mpc --task " + set + " --goals 1");
+  EXPECT_EQ(malformed.exit_code, 2) << malformed.output;
+  EXPECT_NE(malformed.output.find(set), std::string::npos) << malformed.output;
+  EXPECT_NE(malformed.output.find("generator"), std::string::npos) << malformed.output;
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
 
 namespace contactplan::plan {
@@ -35,11 +36,11 @@ std::string List(const std::vector<double>& values) {
 }  // namespace
 
 GoalSet ParseGoalSet(const std::string& path) {
+  // io::ReadFile rejects a missing or unreadable path and a directory, naming the file.
+  const std::string text = io::ReadFile(path);
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw io::InputError(path, "file", "a readable goal-set file");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw io::InputError(path, "file", "valid YAML (" + e.msg + ")", e.mark.line + 1);
   }
@@ -48,6 +49,7 @@ GoalSet ParseGoalSet(const std::string& path) {
   };
   if (!root.IsMap()) fail(root, "file", "a mapping");
   for (const auto& entry : root) {
+    if (!entry.first.IsScalar()) fail(entry.first, "file", "field names, not a nested key");
     const std::string key = entry.first.as<std::string>();
     if (key != "task" && key != "set" && key != "generator" && key != "position_radius_m" &&
         key != "yaw_range_deg" && key != "max_angle_deg") {
@@ -71,7 +73,9 @@ GoalSet ParseGoalSet(const std::string& path) {
       set.task_overrides.push_back(item.as<std::string>());
     }
   }
-  const std::string generator = root["generator"] ? root["generator"].as<std::string>() : "";
+  const YAML::Node generator_node = root["generator"];
+  const std::string generator =
+      generator_node && generator_node.IsScalar() ? generator_node.as<std::string>() : "";
   if (generator == "planar_pose") {
     set.generator = GoalGenerator::kPlanarPose;
   } else if (generator == "planar_yaw") {
@@ -79,7 +83,7 @@ GoalSet ParseGoalSet(const std::string& path) {
   } else if (generator == "rotation") {
     set.generator = GoalGenerator::kRotation;
   } else {
-    fail(root["generator"], "generator", "planar_pose, planar_yaw or rotation");
+    fail(generator_node, "generator", "planar_pose, planar_yaw or rotation");
   }
   auto number = [&](const char* key, double* value) {
     const YAML::Node node = root[key];
@@ -137,6 +141,8 @@ std::vector<std::string> GoalOverrides(const GoalSet& set, const model::Model& m
   const Eigen::Quaterniond quat_start(start[3], start[4], start[5], start[6]);
   const Eigen::Quaterniond goal = (rotation * quat_start).normalized();
   overrides.push_back("goal.position=" + List({start[0], start[1], start[2]}));
+  // A task goal given as a yaw gives way to the quaternion (the parser takes a null as absent).
+  if (task.goal && task.goal->yaw) overrides.push_back("goal.yaw=null");
   overrides.push_back("goal.quaternion=" + List({goal.w(), goal.x(), goal.y(), goal.z()}));
   return overrides;
 }

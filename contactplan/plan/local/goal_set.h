@@ -14,7 +14,8 @@
 // Goal i of seed s draws from a generator seeded by (s, i) alone, so goal sets are reproducible and
 // a prefix of a larger set. Components the generator does not draw keep the start's value. Each
 // goal is returned as task-file overrides (--set strings: goal.position=[…], goal.yaw=…,
-// goal.quaternion=[…]), to be applied after the set's own (`set`).
+// goal.quaternion=[…], and goal.yaw=null before a quaternion when the task's goal has a yaw), to be
+// applied after the set's own (`set`).
 #pragma once
 
 #include <cstdint>
@@ -37,7 +38,9 @@ struct GoalSet {
   double max_angle_deg = 0.0;
 };
 
-// Throws io::InputError(path, field, expected, line) for a missing or malformed field.
+// Throws io::InputError(path, field, expected, line) for a path that is not a readable file (a
+// directory included), malformed YAML, or a missing or malformed field (a non-scalar key or value
+// where a name is expected included).
 GoalSet ParseGoalSet(const std::string& path);
 
 // The overrides of goal `index` for `model` (built from the goal set's task with its

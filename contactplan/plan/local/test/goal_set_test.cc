@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -130,6 +131,9 @@ TEST_F(GoalSetFileTest, MalformedFieldsNameFileFieldAndLine) {
       {"generator: planar_pose\nyaw_range_deg: wide\n", "yaw_range_deg", 3},
       {"generator: planar_pose\nset: sim.h=0.05\n", "set", 3},
       {"generator: planar_pose\nset: [sim.h]\n", "set", 3},
+      {"generator: {a: 1}\n", "generator", 2},
+      {"generator: [planar_pose]\n", "generator", 2},
+      {"generator: planar_pose\n? [a, b]\n: 1\n", "file", 3},
   };
   for (const Case& c : cases) {
     SCOPED_TRACE(c.text);
@@ -143,6 +147,46 @@ TEST_F(GoalSetFileTest, MalformedFieldsNameFileFieldAndLine) {
       EXPECT_EQ(e.line(), c.line);
     }
   }
+}
+
+TEST_F(GoalSetFileTest, ADirectoryIsBadInputNamingIt) {
+  try {
+    ParseGoalSet(dir_.string());
+    ADD_FAILURE() << "no error";
+  } catch (const io::InputError& e) {
+    EXPECT_EQ(e.file(), dir_.string());
+    EXPECT_EQ(e.field(), "file");
+  }
+}
+
+TEST_F(GoalSetFileTest, RotationReplacesAYawGoalByAQuaternion) {
+  // The Allegro task with its goal given as a yaw instead of a quaternion.
+  std::ifstream in(SourceDir() + "/tasks/allegro_hand_ball.yaml");
+  std::string task((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t model = task.find("model: ../");
+  ASSERT_NE(model, std::string::npos);
+  task.replace(model, 10, "model: " + SourceDir() + "/");
+  const size_t quaternion = task.find("\n  quaternion: ");
+  ASSERT_NE(quaternion, std::string::npos);
+  task.replace(quaternion, task.find('\n', quaternion + 1) - quaternion, "\n  yaw: 0.5");
+  const std::string task_path = (dir_ / "allegro_yaw.yaml").string();
+  std::ofstream(task_path) << task;
+  const std::string set_path = (dir_ / "set.yaml").string();
+  std::ofstream(set_path) << "task: allegro_yaw.yaml\ngenerator: rotation\nmax_angle_deg: 45\n";
+
+  const GoalSet set = ParseGoalSet(set_path);
+  const auto loaded = model::Model::Load(Task(set));
+  ASSERT_TRUE(loaded->task().goal->yaw.has_value());
+  const model::GoalSpec goal = *Task(set, GoalOverrides(set, *loaded, 0, 0)).goal;
+  EXPECT_FALSE(goal.yaw.has_value());
+  ASSERT_TRUE(goal.quaternion.has_value());
+  // A rotation of at most 45° from the start's orientation, not the task's yaw goal.
+  const model::ObjectInfo& object = *loaded->FindObject(goal.object);
+  const Eigen::VectorXd start = loaded->q_start().segment(object.q_index, object.nq);
+  const Eigen::Quaterniond q_start(start[3], start[4], start[5], start[6]);
+  const Eigen::Quaterniond q_goal((*goal.quaternion)[0], (*goal.quaternion)[1],
+                                  (*goal.quaternion)[2], (*goal.quaternion)[3]);
+  EXPECT_LE(q_start.angularDistance(q_goal) * 180.0 / kPi, 45.0 + 1e-9);
 }
 
 TEST_F(GoalSetFileTest, GeneratorMustFitTheGoalObject) {

@@ -39,6 +39,51 @@ double RelativeError(const Eigen::MatrixXd& analytic, const Eigen::MatrixXd& ref
   return (analytic - reference).norm() / std::max(1e-6, reference.norm());
 }
 
+// Expects `step` = simulator.Step(q, u, true)'s B, ∂λ/∂u (when there are contacts) and A to
+// match central differences (step eps) of re-solved steps to relative error 1e-4, with the same
+// contacts on both sides of every u difference. `what` labels the failures.
+void ExpectDerivativesMatchCentralDifferences(CqdcSimulator* simulator, const model::Model& model,
+                                              const Eigen::VectorXd& q, const Eigen::VectorXd& u,
+                                              const StepResult& step, const std::string& what) {
+  const int nc = simulator->problem().num_contacts();
+  const int nq = model.nq(), nv = model.nv(), nr = model.nq_r();
+  const double eps = 1e-6;
+  Eigen::MatrixXd B_fd(nq, nr), dlambda_fd(step.lambda.size(), nr);
+  for (int j = 0; j < nr; ++j) {
+    Eigen::VectorXd du = Eigen::VectorXd::Zero(nr);
+    du[j] = eps;
+    const StepResult plus = simulator->Step(q, u + du);
+    ASSERT_EQ(simulator->problem().num_contacts(), nc) << what;
+    const StepResult minus = simulator->Step(q, u - du);
+    B_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+    dlambda_fd.col(j) = (plus.lambda - minus.lambda) / (2 * eps);
+  }
+  EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << what << "\nB\n" << step.B << "\nfd\n" << B_fd;
+  if (nc > 0) {
+    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4) << what << "\ndlambda_du\n"
+                                                                << step.dlambda_du << "\nfd\n"
+                                                                << dlambda_fd;
+  }
+
+  Eigen::MatrixXd E(nq, nv);
+  model.ConfigurationJacobian(q, E);
+  Eigen::MatrixXd AE_fd(nq, nv);
+  Eigen::VectorXd q_plus(nq), q_minus(nq);
+  for (int j = 0; j < nv; ++j) {
+    Eigen::VectorXd direction = Eigen::VectorXd::Zero(nv);
+    direction[j] = 1.0;
+    model.Integrate(q, direction, eps, q_plus);
+    model.Integrate(q, direction, -eps, q_minus);
+    const StepResult plus = simulator->Step(q_plus, u);
+    ASSERT_EQ(simulator->problem().num_contacts(), nc) << what;
+    const StepResult minus = simulator->Step(q_minus, u);
+    AE_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
+  }
+  EXPECT_LT(RelativeError(step.A * E, AE_fd), 1e-4) << what << "\nA E\n"
+                                                    << step.A * E << "\nfd\n"
+                                                    << AE_fd;
+}
+
 class CqdcDerivatives : public ::testing::TestWithParam<std::string> {};
 
 // B, ∂λ/∂u and A (with ∂J/∂q) against central differences at κ = 100 on every scene.
@@ -53,42 +98,7 @@ TEST_P(CqdcDerivatives, SmoothedDerivativesMatchCentralDifferences) {
   const StepResult step = simulator.Step(q, u, true);
   ASSERT_EQ(step.status, StepStatus::kSolved) << step.solver_status;
   ASSERT_TRUE(step.has_derivatives);
-  const int nc = simulator.problem().num_contacts();
-  const int nq = model->nq(), nv = model->nv(), nr = model->nq_r();
-  const double eps = 1e-6;
-
-  Eigen::MatrixXd B_fd(nq, nr), dlambda_fd(step.lambda.size(), nr);
-  for (int j = 0; j < nr; ++j) {
-    Eigen::VectorXd du = Eigen::VectorXd::Zero(nr);
-    du[j] = eps;
-    const StepResult plus = simulator.Step(q, u + du);
-    ASSERT_EQ(simulator.problem().num_contacts(), nc);
-    const StepResult minus = simulator.Step(q, u - du);
-    B_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
-    dlambda_fd.col(j) = (plus.lambda - minus.lambda) / (2 * eps);
-  }
-  EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << "B\n" << step.B << "\nfd\n" << B_fd;
-  if (nc > 0) {
-    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4) << "dlambda_du\n"
-                                                                << step.dlambda_du << "\nfd\n"
-                                                                << dlambda_fd;
-  }
-
-  Eigen::MatrixXd E(nq, nv);
-  model->ConfigurationJacobian(q, E);
-  Eigen::MatrixXd AE_fd(nq, nv);
-  Eigen::VectorXd q_plus(nq), q_minus(nq);
-  for (int j = 0; j < nv; ++j) {
-    Eigen::VectorXd direction = Eigen::VectorXd::Zero(nv);
-    direction[j] = 1.0;
-    model->Integrate(q, direction, eps, q_plus);
-    model->Integrate(q, direction, -eps, q_minus);
-    const StepResult plus = simulator.Step(q_plus, u);
-    ASSERT_EQ(simulator.problem().num_contacts(), nc);
-    const StepResult minus = simulator.Step(q_minus, u);
-    AE_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
-  }
-  EXPECT_LT(RelativeError(step.A * E, AE_fd), 1e-4) << "A E\n" << step.A * E << "\nfd\n" << AE_fd;
+  ExpectDerivativesMatchCentralDifferences(&simulator, *model, q, u, step, GetParam());
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, CqdcDerivatives, ::testing::ValuesIn(kTasks));
@@ -207,47 +217,16 @@ TEST(CqdcFrozen, FrozenObjectOnASupportGivesARobotStepWithDerivatives) {
     CqdcSimulator simulator(model, options);
     const Eigen::VectorXd q = model->q_start();
     const Eigen::VectorXd u = PressingCommand(*model, 0.02);
-    const int nq = model->nq(), nv = model->nv(), nr = model->nq_r(), nq_o = model->nq_o();
+    const int nr = model->nq_r(), nq_o = model->nq_o();
     const StepResult step = simulator.Step(q, u, true);
     ASSERT_EQ(step.status, StepStatus::kSolved) << mode << " " << step.solver_status;
     ASSERT_TRUE(step.has_derivatives) << mode;
-    const int nc = simulator.problem().num_contacts();
-    ASSERT_GT(nc, 0) << mode;
+    ASSERT_GT(simulator.problem().num_contacts(), 0) << mode;
     EXPECT_EQ(step.q_next.head(nq_o), q.head(nq_o)) << mode;
     EXPECT_GT((step.q_next - q).tail(nr).norm(), 0.0) << mode;
     ASSERT_TRUE(step.A.allFinite() && step.B.allFinite() && step.dlambda_du.allFinite()) << mode;
 
-    const double eps = 1e-6;
-    Eigen::MatrixXd B_fd(nq, nr), dlambda_fd(step.lambda.size(), nr);
-    for (int j = 0; j < nr; ++j) {
-      Eigen::VectorXd du = Eigen::VectorXd::Zero(nr);
-      du[j] = eps;
-      const StepResult plus = simulator.Step(q, u + du);
-      ASSERT_EQ(simulator.problem().num_contacts(), nc);
-      const StepResult minus = simulator.Step(q, u - du);
-      B_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
-      dlambda_fd.col(j) = (plus.lambda - minus.lambda) / (2 * eps);
-    }
-    EXPECT_LT(RelativeError(step.B, B_fd), 1e-4) << mode << "\nB\n" << step.B << "\nfd\n" << B_fd;
-    EXPECT_LT(RelativeError(step.dlambda_du, dlambda_fd), 1e-4) << mode << "\ndlambda_du\n"
-                                                                << step.dlambda_du << "\nfd\n"
-                                                                << dlambda_fd;
-    Eigen::MatrixXd E(nq, nv);
-    model->ConfigurationJacobian(q, E);
-    Eigen::MatrixXd AE_fd(nq, nv);
-    Eigen::VectorXd q_plus(nq), q_minus(nq);
-    for (int j = 0; j < nv; ++j) {
-      Eigen::VectorXd direction = Eigen::VectorXd::Zero(nv);
-      direction[j] = 1.0;
-      model->Integrate(q, direction, eps, q_plus);
-      model->Integrate(q, direction, -eps, q_minus);
-      const StepResult plus = simulator.Step(q_plus, u);
-      const StepResult minus = simulator.Step(q_minus, u);
-      AE_fd.col(j) = (plus.q_next - minus.q_next) / (2 * eps);
-    }
-    EXPECT_LT(RelativeError(step.A * E, AE_fd), 1e-4) << mode << "\nA E\n"
-                                                      << step.A * E << "\nfd\n"
-                                                      << AE_fd;
+    ExpectDerivativesMatchCentralDifferences(&simulator, *model, q, u, step, mode);
   }
 }
 

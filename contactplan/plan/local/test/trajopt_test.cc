@@ -14,6 +14,16 @@
 namespace contactplan::plan {
 namespace {
 
+// Short horizons and a fixed iteration count: no tolerance stops the run early.
+TrajoptOptions FixedIterations(int iterations) {
+  TrajoptOptions options;
+  options.horizon = 4;
+  options.max_iterations = iterations;
+  options.cost_tolerance = 0;
+  options.relative_decrease_tolerance = 0;
+  return options;
+}
+
 class TrajoptModels : public ::testing::TestWithParam<LocalModelKind> {};
 
 TEST_P(TrajoptModels, AcceptedIterationsDecreaseTheTrueCost) {
@@ -103,13 +113,9 @@ TEST(Trajopt, WarmStartedSubproblemsMatchColdOnesInFewerIterations) {
 
 TEST(Trajopt, KappaAnnealingFollowsTheGeometricSchedule) {
   const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
-  TrajoptOptions options;
-  options.horizon = 4;
-  options.max_iterations = 5;
+  TrajoptOptions options = FixedIterations(5);
   options.kappa_start = 100;
   options.kappa_end = 1600;
-  options.cost_tolerance = 0;
-  options.relative_decrease_tolerance = 0;
   TrajectoryOptimizer optimizer(model, options);
   const TrajoptResult result = optimizer.Solve(model->q_start(), model->u_start(), {});
   ASSERT_GE(result.iterations.size(), 2u) << result.summary();
@@ -140,11 +146,7 @@ TEST(Trajopt, RolloutsFollowTheTasksExactStep) {
 
 TEST(Trajopt, IterationAndTimeCapsEndWithAStatus) {
   const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0.3]"});
-  TrajoptOptions options;
-  options.horizon = 4;
-  options.max_iterations = 3;
-  options.cost_tolerance = 0;
-  options.relative_decrease_tolerance = 0;
+  TrajoptOptions options = FixedIterations(3);
   TrajectoryOptimizer optimizer(model, options);
   TrajoptResult result = optimizer.Solve(model->q_start(), model->u_start(), {});
   EXPECT_LE(result.iterations.size(), 3u);
@@ -163,11 +165,7 @@ TEST(Trajopt, IterationAndTimeCapsEndWithAStatus) {
 // The tolerance test also covers the cost that the last iteration's accepted step reached.
 TEST(Trajopt, ReachingTheCostToleranceOnTheLastIterationIsConvergence) {
   const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
-  TrajoptOptions options;
-  options.horizon = 4;
-  options.max_iterations = 2;
-  options.cost_tolerance = 0;
-  options.relative_decrease_tolerance = 0;
+  TrajoptOptions options = FixedIterations(2);
   const TrajoptResult free_run =
       TrajectoryOptimizer(model, options).Solve(model->q_start(), model->u_start(), {});
   ASSERT_EQ(free_run.iterations.size(), 2u) << free_run.summary();

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "contactplan/io/error.h"
+#include "contactplan/plan/local/planner_options.h"
 #include "contactplan/plan/local/test/plan_test_util.h"
 
 namespace contactplan::plan {
@@ -92,11 +93,16 @@ TEST(GoalSet, GoalsDependOnSeedAndIndexOnly) {
 
 TEST(GoalSet, TaskOverridesApplyBeforeTheGoal) {
   const GoalSet set = ParseGoalSet(SourceDir() + "/tasks/goals/allegro_hand_ball_tilted.yaml");
-  ASSERT_EQ(set.task_overrides.size(), 1u);
+  ASSERT_EQ(set.task_overrides.size(), 4u);
   const auto model = model::Model::Load(Task(set));
   // 10 m/s² at 15° from the palm normal (world +z) toward the fingers (world +x).
   EXPECT_NEAR(model->gravity().norm(), 10.0, 1e-12);
   EXPECT_NEAR(std::atan2(model->gravity().x(), -model->gravity().z()), 15.0 * kPi / 180.0, 1e-12);
+  // The set's planner options replace the task's.
+  const MpcOptions mpc = ParsePlannerOptions(model->task()).mpc;
+  EXPECT_EQ(mpc.trajopt.kappa_end, 20000.0);
+  EXPECT_EQ(mpc.trajopt.max_iterations, 3);
+  EXPECT_EQ(mpc.trajopt.accept_ratio, 0.01);
   const model::TaskSpec base = model::ParseTaskFile(set.task_file);
   EXPECT_EQ(base.name, model->task().name);
 }

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <memory>
 #include <set>
 
 #include "contactplan/io/error.h"
@@ -45,6 +46,12 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
   model->mj_ = LoadMujocoModel(task.model_file);
   const mjModel* m = model->mj_;
   std::set<int> claimed;
+  // Joint axes in the world frame at qpos0 (a planar object's joints must be world x, y, z: the
+  // planar contact model works in the world x-y plane).
+  const std::unique_ptr<mjData, void (*)(mjData*)> d0(mj_makeData(m), mj_deleteData);
+  if (!d0) throw task.FieldError("model", "a model MuJoCo can allocate data for");
+  mj_kinematics(m, d0.get());
+  const auto world_axis = [&](int joint, int k) { return IsAxis(d0->xaxis + 3 * joint, k); };
 
   // Objects: a body whose own joints are a free joint or a slide-x, slide-y, hinge-z triple.
   for (size_t k = 0; k < task.objects.size(); ++k) {
@@ -61,17 +68,17 @@ std::shared_ptr<const Model> Model::Load(const TaskSpec& task) {
       info.kind = ObjectKind::kFree;
       info.nq = 7;
       info.nv = 6;
-    } else if (count == 3 && m->jnt_type[first] == mjJNT_SLIDE &&
-               IsAxis(m->jnt_axis + 3 * first, 0) && m->jnt_type[first + 1] == mjJNT_SLIDE &&
-               IsAxis(m->jnt_axis + 3 * (first + 1), 1) && m->jnt_type[first + 2] == mjJNT_HINGE &&
-               IsAxis(m->jnt_axis + 3 * (first + 2), 2)) {
+    } else if (count == 3 && m->jnt_type[first] == mjJNT_SLIDE && world_axis(first, 0) &&
+               m->jnt_type[first + 1] == mjJNT_SLIDE && world_axis(first + 1, 1) &&
+               m->jnt_type[first + 2] == mjJNT_HINGE && world_axis(first + 2, 2)) {
       info.kind = ObjectKind::kPlanar;
       info.nq = 3;
       info.nv = 3;
     } else {
       throw task.FieldError(
           field, "body '" + info.body +
-                     "' must have a free joint or slide-x, slide-y, hinge-z joints (planar)");
+                     "' must have a free joint or slide-x, slide-y, hinge-z joints (planar, world "
+                     "axes)");
     }
     for (int j = first; j < first + count; ++j) claimed.insert(j);
     info.q_index = model->nq_o_;

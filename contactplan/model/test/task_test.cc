@@ -348,6 +348,17 @@ TEST_F(TaskTest, BadOverridesNameTheSetOption) {
   ExpectInputError(kTask, "seed", {"seed=-3"});
 }
 
+// The planar contact model works in the world x-y plane: slide and hinge axes given in a rotated
+// body frame (here world x, z and −y) do not make a planar object.
+TEST_F(TaskTest, PlanarObjectJointsMustBeWorldAxes) {
+  std::string mjcf = kMjcf;
+  mjcf = Replace(mjcf, "<body name=\"box\" pos=\"0.2 0 0.05\">",
+                 "<body name=\"box\" pos=\"0.2 0 0.05\" euler=\"90 0 0\">");
+  Write("scene.xml", mjcf);
+  const std::string message = ExpectInputError(kTask, "objects[0]");
+  EXPECT_NE(message.find("world axes"), std::string::npos) << message;
+}
+
 TEST_F(TaskTest, MalformedXmlIsAnInputErrorForTheModelField) {
   Write("scene.xml", "<mujoco><worldbody><body></worldbody></mujoco>");
   const std::string message = ExpectInputError(kTask, "model");

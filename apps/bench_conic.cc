@@ -18,6 +18,8 @@
 #include <random>
 #include <sstream>
 #include <string>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 #include "contactplan/io/atomic_file.h"
@@ -117,25 +119,55 @@ double NumberAfter(const std::string& text, const std::string& label) {
   return at == std::string::npos ? NAN : std::strtod(text.c_str() + at + label.size(), nullptr);
 }
 
-std::map<std::string, std::string> PublishedValues(const std::string& dir) {
+// optimal_values.tsv: a header line, then "name<TAB>m<TAB>n<TAB>optimal objective" per problem.
+std::map<std::string, double> PublishedValues(const std::string& dir) {
   const std::string path = dir + "/optimal_values.tsv";
   std::istringstream in(io::ReadFile(path));
-  std::map<std::string, std::string> values;
+  std::map<std::string, double> values;
   std::string line;
   std::getline(in, line);
-  while (std::getline(in, line)) {
+  for (int number = 2; std::getline(in, line); ++number) {
     std::istringstream fields(line);
     std::string name, m, n, value;
     if (std::getline(fields, name, '\t') && std::getline(fields, m, '\t') &&
         std::getline(fields, n, '\t') && std::getline(fields, value)) {
-      values[name] = value;
+      size_t used = 0;
+      double number_value = NAN;
+      try {
+        number_value = std::stod(value, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || !std::isfinite(number_value)) {
+        throw io::InputError(path, "optimal_objective",
+                             "a finite number for " + name + ", got '" + value + "'", number);
+      }
+      values[name] = number_value;
     }
   }
   return values;
 }
 
+// A temporary directory, removed when the benchmark ends, by return or by exception.
+class TemporaryDirectory {
+ public:
+  explicit TemporaryDirectory(std::filesystem::path path) : path_(std::move(path)) {
+    std::filesystem::create_directories(path_);
+  }
+  ~TemporaryDirectory() {
+    std::error_code ignored;
+    std::filesystem::remove_all(path_, ignored);
+  }
+  TemporaryDirectory(const TemporaryDirectory&) = delete;
+  TemporaryDirectory& operator=(const TemporaryDirectory&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
 std::vector<Row> BenchSdplib(const ConicBenchOptions& options,
-                             const std::map<std::string, std::string>& published,
+                             const std::map<std::string, double>& published,
                              const std::filesystem::path& tmp, bool* peer_failed) {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(options.sdplib_dir)) {
@@ -171,7 +203,7 @@ std::vector<Row> BenchSdplib(const ConicBenchOptions& options,
     if (row.problem == "hinf12") {
       reference = csdp_sdpa_primal;
     } else if (value != published.end() && row.expected_status == "solved") {
-      reference = std::stod(value->second);
+      reference = value->second;
     }
     if (!std::isnan(reference)) {
       row.ours_error = RelativeError(ours.primal_objective, reference);
@@ -434,13 +466,14 @@ int RunConicBench(const ConicBenchOptions& options) {
     throw io::InputError(options.sdplib_dir, "--sdplib", "expected a directory of .dat-s files");
   }
   const auto published = PublishedValues(options.sdplib_dir);
-  const auto tmp = std::filesystem::temp_directory_path() /
-                   ("contactplan_bench_conic_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(tmp);
+  std::vector<Row> sdplib, socp;
   bool peer_failed = false;
-  const std::vector<Row> sdplib = BenchSdplib(options, published, tmp, &peer_failed);
-  const std::vector<Row> socp = BenchSocp(options, tmp, &peer_failed);
-  std::filesystem::remove_all(tmp);
+  {
+    const TemporaryDirectory tmp(std::filesystem::temp_directory_path() /
+                                 ("contactplan_bench_conic_" + std::to_string(::getpid())));
+    sdplib = BenchSdplib(options, published, tmp.path(), &peer_failed);
+    socp = BenchSocp(options, tmp.path(), &peer_failed);
+  }
 
   if (options.json) {
     const nlohmann::json j = {

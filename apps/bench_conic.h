@@ -33,8 +33,9 @@ struct ConicBenchOptions {
 };
 
 // Runs the benchmark and prints the tables. Returns 0 when every problem ended with the expected
-// status for both solvers, 1 otherwise or when a peer could not be run; throws io::InputError for a
-// missing or unreadable SDPLIB directory.
+// status for our solver and every peer ran (the peers' statuses are in the table: CSDP does not
+// reach the tolerances on some SDPLIB problems), 1 otherwise; throws io::InputError for a missing
+// or unreadable SDPLIB directory or optimal_values.tsv, or a malformed problem file.
 int RunConicBench(const ConicBenchOptions& options);
 
 }  // namespace contactplan::cli

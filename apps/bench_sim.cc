@@ -131,9 +131,7 @@ int RunSimBench(const SimBenchOptions& options) {
   }
   for (const std::string& scene : scenes) {
     const std::string path = (fs::path(options.tasks_dir) / (scene + ".yaml")).string();
-    std::vector<std::string> overrides = {"sim.mode=smoothed"};
-    overrides.insert(overrides.end(), options.overrides.begin(), options.overrides.end());
-    const auto model = model::Model::Load(model::ParseTaskFile(path, overrides));
+    const auto model = model::Model::Load(model::ParseTaskFile(path, options.overrides));
     const Eigen::VectorXd q = model->q_start();
     const Eigen::VectorXd u = PressingCommand(*model);
     const double seconds = options.seconds_per_case;
@@ -141,7 +139,9 @@ int RunSimBench(const SimBenchOptions& options) {
 
     // The smoothed step cold (every call starts from v = 0 or Q⁻¹τ, phase 1 if neither is
     // strictly feasible) and warm (CqdcOptions::warm_start: the previous call's v*).
-    const sim::CqdcOptions smoothed_options = sim::CqdcOptions::FromTask(model->task());
+    // The cases set their own mode: a --set sim.mode does not relabel them.
+    sim::CqdcOptions smoothed_options = sim::CqdcOptions::FromTask(model->task());
+    smoothed_options.mode = model::StepMode::kSmoothed;
     sim::CqdcSimulator smoothed(model, smoothed_options);
     const int cold_iterations = smoothed.Step(q, u, true).iterations;
     all_solved &= smoothed.Step(q, u, true).status == sim::StepStatus::kSolved;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <iostream>
 #include <sstream>
+#include <stdexcept>
 
 #include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
@@ -44,6 +45,27 @@ bool SplitNumbers(const std::string& text, std::vector<double>* values, std::str
   return true;
 }
 
+// A header line: no token even starts like a number ("u0, u1"; not "nan", "0.1x" or "1e999",
+// which are data rows with a bad entry).
+bool IsHeader(const std::string& text) {
+  std::string normalized = text;
+  for (char& c : normalized) c = (c == ',' || c == '\t' || c == '\r') ? ' ' : c;
+  std::istringstream tokens(normalized);
+  std::string token;
+  bool any = false;
+  while (tokens >> token) {
+    any = true;
+    try {
+      std::stod(token);
+      return false;
+    } catch (const std::invalid_argument&) {
+    } catch (const std::out_of_range&) {
+      return false;
+    }
+  }
+  return any;
+}
+
 }  // namespace
 
 Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size) {
@@ -74,7 +96,7 @@ std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns)
     std::vector<double> values;
     std::string bad;
     if (!SplitNumbers(line, &values, &bad)) {
-      if (rows.empty() && number == 1) continue;  // A header line.
+      if (number == 1 && IsHeader(line)) continue;
       throw io::InputError(path, "inputs", "expected finite numbers, got '" + bad + "'", number);
     }
     if (static_cast<int>(values.size()) != columns) {

@@ -35,7 +35,8 @@ std::shared_ptr<const model::Model> LoadTaskModel(const TaskArgs& args);
 Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size);
 
 // Reads a CSV of commands, one row of `columns` numbers per step ('#' starts a comment line; a
-// first line that is not numeric is a header). Throws io::InputError(path, "inputs", …, line).
+// first line none of whose entries starts like a number is a header). Throws
+// io::InputError(path, "inputs", …, line).
 std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns);
 
 // The `bench` command of `app` (created on first use): each benchmark adds a subcommand to it.

@@ -1,5 +1,6 @@
 #include "apps/cmd_sim.h"
 
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -61,7 +62,13 @@ nlohmann::json StepJson(int k, const Eigen::VectorXd& q, const sim::CqdcSimulato
   return j;
 }
 
+// The most steps one `contactplan sim` runs (with --u or hold-still inputs).
+constexpr int kMaxSimSteps = 1000000;
+
 int RunSim(const SimArgs& args) {
+  if (!args.out.empty() && std::filesystem::is_directory(args.out)) {
+    throw io::InputError("", "--out", "a file path, not the directory '" + args.out + "'");
+  }
   const auto model = LoadTaskModel(args.task);
   const int nr = model->nq_r();
   Eigen::VectorXd q =
@@ -73,20 +80,27 @@ int RunSim(const SimArgs& args) {
     if (!args.u.empty()) throw io::InputError("", "--u", "give either --u or --inputs, not both");
     inputs = ReadInputsCsv(args.inputs_csv, nr);
   } else {
-    if (args.steps < 1) throw io::InputError("", "--steps", "expected an integer >= 1");
+    if (args.steps < 1 || args.steps > kMaxSimSteps) {
+      throw io::InputError("", "--steps",
+                           "expected an integer in [1, " + std::to_string(kMaxSimSteps) + "]");
+    }
     const Eigen::VectorXd u =
         args.u.empty() ? Eigen::VectorXd(q.tail(nr)) : ParseVector(args.u, "--u", nr);
     inputs.assign(static_cast<size_t>(args.steps), u);
   }
 
   sim::CqdcSimulator simulator(model, sim::CqdcOptions::FromTask(model->task()));
-  nlohmann::json steps = nlohmann::json::array();
+  nlohmann::json steps = nlohmann::json::array();  // Kept for --out only.
+  size_t executed = 0;
   bool ok = true;
   for (size_t k = 0; k < inputs.size(); ++k) {
     const sim::StepResult& step = simulator.Step(q, inputs[k], args.derivatives);
-    nlohmann::json j = StepJson(static_cast<int>(k), q, simulator, step);
-    if (args.json) std::cout << j.dump() << "\n";
-    steps.push_back(std::move(j));
+    ++executed;
+    if (args.json || !args.out.empty()) {
+      nlohmann::json j = StepJson(static_cast<int>(k), q, simulator, step);
+      if (args.json) std::cout << j.dump() << "\n";
+      if (!args.out.empty()) steps.push_back(std::move(j));
+    }
     if (step.status != sim::StepStatus::kSolved) {
       std::cerr << "contactplan: step " << k << " did not solve: " << sim::ToString(step.status)
                 << " (" << step.solver_status << ")\n";
@@ -96,7 +110,7 @@ int RunSim(const SimArgs& args) {
     q = step.q_next;
   }
   if (!args.json) {
-    std::cout << "steps     " << steps.size() << " of " << inputs.size() << " (h "
+    std::cout << "steps     " << executed << " of " << inputs.size() << " (h "
               << model->task().sim.h << " s)\nq_final   " << io::ToJson(q) << "\n";
   }
   if (!args.out.empty()) {
@@ -125,7 +139,10 @@ void RegisterSimCommand(CLI::App* app, int* exit_code) {
   auto* command = app->add_subcommand("sim", "Roll out the quasi-dynamic contact step (CQDC)");
   auto args = std::make_shared<SimArgs>();
   AddTaskOptions(command, &args->task);
-  command->add_option("--steps", args->steps, "Number of steps (with --u or hold-still inputs)")
+  command
+      ->add_option(
+          "--steps", args->steps,
+          "Number of steps (with --u or hold-still inputs), 1 to " + std::to_string(kMaxSimSteps))
       ->capture_default_str();
   command->add_option("--inputs", args->inputs_csv, "CSV of commands u, one row per step");
   command->add_option("--q0", args->q0, "Start configuration q = (q_o, q_r) (default: the task's)");

@@ -47,8 +47,13 @@ void CheckPoses(const json& frames, const std::string& list, size_t num_bodies,
 }  // namespace
 
 void CheckPageResult(const json& result, const std::string& file) {
-  if (!result.is_object() || result.value("format", "") != "contactplan.result") {
+  if (!result.is_object()) throw InputError(file, "", "a JSON object (a contactplan result)");
+  const auto format = result.find("format");
+  if (format == result.end() || !format->is_string() || *format != "contactplan.result") {
     throw InputError(file, "format", "\"contactplan.result\"");
+  }
+  if (result.contains("task") && !result.at("task").is_string()) {
+    throw InputError(file, "task", "a string (the task's name)");
   }
   const json& version = Field(result, "version", json::value_t::number_float, "", file);
   if (version != kPageResultVersion) {

@@ -11,6 +11,8 @@
 
 namespace {
 
+namespace fs = std::filesystem;
+
 using contactplan::cli::test::CliRun;
 using contactplan::cli::test::RunCli;
 
@@ -130,6 +132,27 @@ TEST_F(CliConicTest, BadArgumentsExitTwo) {
   EXPECT_EQ(RunCli("conic --tol -1 " + Write("tiny.dat-s", kTinySdp)).exit_code, 2);
   EXPECT_EQ(RunCli("conic --max-iter 0 " + Write("tiny.dat-s", kTinySdp)).exit_code, 2);
   EXPECT_EQ(RunCli("bench conic --sdplib " + (dir_ / "missing").string()).exit_code, 2);
+}
+
+// A malformed problem or published value is bad input naming the file, and the benchmark's
+// temporary directory is removed on that path too (TMPDIR points it into the test's directory).
+TEST_F(CliConicTest, BenchConicBadSdplibFilesExitTwoAndLeaveNoTemporaryFiles) {
+  const fs::path sdplib = dir_ / "sdplib", tmp = dir_ / "tmp";
+  fs::create_directories(sdplib);
+  fs::create_directories(tmp);
+  const std::string env = "TMPDIR=" + tmp.string() + " ";
+  std::ofstream(sdplib / "optimal_values.tsv") << "name\tm\tn\toptimal\ntiny\t1\t2\tabc\n";
+  std::ofstream(sdplib / "tiny.dat-s") << kTinySdp;
+  CliRun run = RunCli("bench conic --sdplib " + sdplib.string(), env);
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("optimal_values.tsv:2:"), std::string::npos) << run.output;
+
+  std::ofstream(sdplib / "optimal_values.tsv") << "name\tm\tn\toptimal\ntiny\t1\t2\t1.0\n";
+  std::ofstream(sdplib / "tiny.dat-s") << "1\n1\n";
+  run = RunCli("bench conic --sdplib " + sdplib.string(), env);
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("tiny.dat-s:2:"), std::string::npos) << run.output;
+  EXPECT_TRUE(fs::is_empty(tmp)) << "left in " << tmp;
 }
 
 }  // namespace

@@ -19,9 +19,10 @@ struct CliRun {
   std::string output;  // stdout and stderr together.
 };
 
-// Runs `contactplan ARGS` through the shell (arguments are shell words).
-inline CliRun RunCli(const std::string& args) {
-  const std::string command = std::string(CONTACTPLAN_CLI) + " " + args + " 2>&1";
+// Runs `contactplan ARGS` through the shell (arguments are shell words), with the environment
+// assignments `env` ("NAME=value ...", may be empty) in front.
+inline CliRun RunCli(const std::string& args, const std::string& env = "") {
+  const std::string command = env + std::string(CONTACTPLAN_CLI) + " " + args + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   if (pipe == nullptr) return {-1, "popen failed"};
   std::string output;

@@ -108,11 +108,20 @@ TEST_F(CliTest, SimWritesATrajectoryWhoseStepsChainAndRejectsBadVectors) {
   ExpectBadInput("sim " + task + " --u \"0 0 0\"", "--u");
   ExpectBadInput("sim " + task + " --set sim.kappa=0", "sim.kappa");
   ExpectBadInput("sim " + task + " --steps 0", "--steps");
+  ExpectBadInput("sim " + task + " --steps 2000000000", "--steps");
+  ExpectBadInput("sim " + task + " --out " + dir_.string(), "--out");
   const std::string csv = (dir_ / "u.csv").string();
   std::ofstream(csv) << "u0,u1,u2,u3\n0,0,0,0\n0,0,zero,0\n";
   const CliRun bad_csv = RunCli("sim " + task + " --inputs " + csv);
   EXPECT_EQ(bad_csv.exit_code, 2) << bad_csv.output;
   EXPECT_NE(bad_csv.output.find("u.csv:3"), std::string::npos) << bad_csv.output;
+  // A first line with a bad number is a data row, not a header.
+  for (const char* first : {"nan,0,0,0", "0.1x,0,0,0", "1e999,0,0,0"}) {
+    std::ofstream(csv) << first << "\n0,0,0,0\n";
+    const CliRun bad_first = RunCli("sim " + task + " --inputs " + csv);
+    EXPECT_EQ(bad_first.exit_code, 2) << first << ": " << bad_first.output;
+    EXPECT_NE(bad_first.output.find("u.csv:1"), std::string::npos) << bad_first.output;
+  }
 }
 
 TEST_F(CliTest, MalformedModelXmlExitsTwoNamingTheModelFile) {
@@ -121,6 +130,25 @@ TEST_F(CliTest, MalformedModelXmlExitsTwoNamingTheModelFile) {
   const std::string task = (dir_ / "broken.yaml").string();
   std::ofstream(task) << "model: broken.xml\nrobot: {joints: [j], stiffness: 1}\nobjects: [b]\n";
   ExpectBadInput("info " + task, "broken.xml");
+}
+
+// The smoothed cases time the smoothed step whatever the task's sim.mode (here overridden).
+TEST_F(CliTest, BenchSimCasesKeepTheirModeUnderASimModeOverride) {
+  const auto newton_iterations = [](const std::string& extra) {
+    const CliRun run = RunCli("bench sim --scene planar_hand_ball --seconds 0.001 --json" + extra);
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    const nlohmann::json j = nlohmann::json::parse(run.output.substr(run.output.find('{')));
+    for (const nlohmann::json& row : j.at("rows")) {
+      if (row.at("case") == "smoothed_step" && row.at("state") == "start") {
+        return row.at("newton_iterations").get<int>();
+      }
+    }
+    ADD_FAILURE() << "no smoothed_step row";
+    return -1;
+  };
+  const int smoothed = newton_iterations(" --set sim.mode=smoothed");
+  EXPECT_GT(smoothed, 0);
+  EXPECT_EQ(newton_iterations(" --set sim.mode=exact"), smoothed);
 }
 
 TEST_F(CliTest, BenchSimTimesTheStartAndAPressedState) {

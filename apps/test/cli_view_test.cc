@@ -81,6 +81,18 @@ TEST_F(CliViewTest, ResultOfAnotherVersionIsBadInput) {
   EXPECT_FALSE(fs::exists(dir_ / "bad.html"));
 }
 
+TEST_F(CliViewTest, WronglyTypedFormatOrTaskIsBadInputNamingTheField) {
+  for (const char* field : {"format", "task"}) {
+    nlohmann::json result = result_;
+    result[field] = 5;
+    const auto run = View(result.dump());
+    EXPECT_EQ(run.exit_code, 2) << field << ": " << run.output;
+    EXPECT_NE(run.output.find(std::string("field '") + field + "'"), std::string::npos)
+        << run.output;
+    EXPECT_FALSE(fs::exists(dir_ / "bad.html"));
+  }
+}
+
 TEST_F(CliViewTest, TruncatedResultIsBadInput) {
   const std::string text = result_.dump();
   const auto run = View(text.substr(0, text.size() / 2));

@@ -119,31 +119,47 @@ double NumberAfter(const std::string& text, const std::string& label) {
   return at == std::string::npos ? NAN : std::strtod(text.c_str() + at + label.size(), nullptr);
 }
 
-// optimal_values.tsv: a header line, then "name<TAB>m<TAB>n<TAB>optimal objective" per problem.
-std::map<std::string, double> PublishedValues(const std::string& dir) {
+// A problem's published outcome: its optimal objective, or that it is infeasible.
+struct Published {
+  std::string status;  // "solved", "primal_infeasible" or "dual_infeasible".
+  double objective = NAN;
+};
+
+// optimal_values.tsv: a header line, then "name<TAB>m<TAB>n<TAB>outcome" per problem, the outcome
+// being the optimal objective or "primal infeasible" / "dual infeasible".
+std::map<std::string, Published> PublishedValues(const std::string& dir) {
   const std::string path = dir + "/optimal_values.tsv";
   std::istringstream in(io::ReadFile(path));
-  std::map<std::string, double> values;
+  std::map<std::string, Published> values;
   std::string line;
   std::getline(in, line);
   for (int number = 2; std::getline(in, line); ++number) {
     std::istringstream fields(line);
     std::string name, m, n, value;
-    if (std::getline(fields, name, '\t') && std::getline(fields, m, '\t') &&
-        std::getline(fields, n, '\t') && std::getline(fields, value)) {
+    if (!(std::getline(fields, name, '\t') && std::getline(fields, m, '\t') &&
+          std::getline(fields, n, '\t') && std::getline(fields, value))) {
+      continue;
+    }
+    if (!value.empty() && value.back() == '\r') value.pop_back();
+    Published published;
+    if (value == "primal infeasible" || value == "dual infeasible") {
+      published.status = value == "primal infeasible" ? "primal_infeasible" : "dual_infeasible";
+    } else {
       size_t used = 0;
-      double number_value = NAN;
       try {
-        number_value = std::stod(value, &used);
+        published.objective = std::stod(value, &used);
       } catch (const std::exception&) {
         used = 0;
       }
-      if (used == 0 || !std::isfinite(number_value)) {
+      if (used != value.size() || !std::isfinite(published.objective)) {
         throw io::InputError(path, "optimal_objective",
-                             "a finite number for " + name + ", got '" + value + "'", number);
+                             "a finite number, 'primal infeasible' or 'dual infeasible' for " +
+                                 name + ", got '" + value + "'",
+                             number);
       }
-      values[name] = number_value;
+      published.status = "solved";
     }
+    values[name] = published;
   }
   return values;
 }
@@ -167,7 +183,7 @@ class TemporaryDirectory {
 };
 
 std::vector<Row> BenchSdplib(const ConicBenchOptions& options,
-                             const std::map<std::string, double>& published,
+                             const std::map<std::string, Published>& published,
                              const std::filesystem::path& tmp, bool* peer_failed) {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(options.sdplib_dir)) {
@@ -179,8 +195,8 @@ std::vector<Row> BenchSdplib(const ConicBenchOptions& options,
   for (const auto& file : files) {
     Row row;
     row.problem = file.stem().string();
-    if (row.problem == "infp1") row.expected_status = "primal_infeasible";
-    if (row.problem == "infd1") row.expected_status = "dual_infeasible";
+    const auto value = published.find(row.problem);
+    if (value != published.end()) row.expected_status = value->second.status;
 
     const auto start = Clock::now();
     const opt::SdpaProblem sdpa = opt::ReadSdpaFile(file.string());
@@ -198,12 +214,11 @@ std::vector<Row> BenchSdplib(const ConicBenchOptions& options,
     row.peer_status = CsdpStatus(csdp.exit_code);
     const double csdp_sdpa_primal = NumberAfter(text, "Dual objective value:");
 
-    const auto value = published.find(row.problem);
     double reference = NAN;
     if (row.problem == "hinf12") {
       reference = csdp_sdpa_primal;
-    } else if (value != published.end() && row.expected_status == "solved") {
-      reference = value->second;
+    } else if (value != published.end()) {
+      reference = value->second.objective;  // NaN for the infeasible problems.
     }
     if (!std::isnan(reference)) {
       row.ours_error = RelativeError(ours.primal_objective, reference);

@@ -147,7 +147,10 @@ TEST_F(CliConicTest, BenchConicBadSdplibFilesExitTwoAndLeaveNoTemporaryFiles) {
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("optimal_values.tsv:2:"), std::string::npos) << run.output;
 
-  std::ofstream(sdplib / "optimal_values.tsv") << "name\tm\tn\toptimal\ntiny\t1\t2\t1.0\n";
+  // Published outcomes may be infeasibility (SDPLIB's infp1, infd1): the error is the problem's.
+  std::ofstream(sdplib / "optimal_values.tsv")
+      << "name\tm\tn\toptimal\ntiny\t1\t2\t1.0\ninfd1\t10\t30\tdual infeasible\n"
+      << "infp1\t10\t30\tprimal infeasible\n";
   std::ofstream(sdplib / "tiny.dat-s") << "1\n1\n";
   run = RunCli("bench conic --sdplib " + sdplib.string(), env);
   EXPECT_EQ(run.exit_code, 2) << run.output;

@@ -22,6 +22,7 @@
 #include "contactplan/model/scene_export.h"
 #include "contactplan/plan/local/local_plan.h"
 #include "contactplan/sim/cqdc.h"
+#include "contactplan/sim/mujoco_plant.h"
 
 namespace contactplan::cli {
 namespace {
@@ -40,10 +41,6 @@ struct PlanArgs {
 };
 
 using Clock = std::chrono::steady_clock;
-
-// The longest --settle [s]: the MuJoCo validation holds the last command for it without a
-// wall-time limit.
-constexpr double kMaxSettleTimeS = 60.0;
 
 nlohmann::json IterationJson(const plan::TrajoptIteration& it) {
   return {{"cost", it.cost},
@@ -190,8 +187,9 @@ int RunPlan(const PlanArgs& args) {
   if (!args.model.empty()) task_args.overrides.push_back("planner.model=" + args.model);
   if (!args.plant.empty()) task_args.overrides.push_back("planner.plant=" + args.plant);
   // Also rejects NaN and infinity; the bound keeps the settle's MuJoCo step count small.
-  if (!(args.settle_time_s >= 0 && args.settle_time_s <= kMaxSettleTimeS)) {
-    throw io::InputError("", "--settle", "a time in [0, 60] s");
+  if (!(args.settle_time_s >= 0 && args.settle_time_s <= sim::kMaxSettleTimeS)) {
+    throw io::InputError("", "--settle",
+                         "a time in [0, " + std::to_string(sim::kMaxSettleTimeS) + "] s");
   }
   options.settle_time_s = args.settle_time_s;
   const auto model = LoadTaskModel(task_args);
@@ -341,7 +339,8 @@ void RegisterPlanCommands(CLI::App* app, int* exit_code) {
   command
       ->add_option("--settle", args->settle_time_s,
                    "MuJoCo validation: hold the last command this long before measuring [s], "
-                   "0 to 60")
+                   "0 to " +
+                       std::to_string(sim::kMaxSettleTimeS))
       ->capture_default_str();
   command->add_option("--out", args->out,
                       "Write DIR/result.json, DIR/plan.html and DIR/{cost,error,plan}.svg");

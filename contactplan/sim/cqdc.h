@@ -111,6 +111,11 @@ class CqdcSimulator {
 
   const contact::ContactSet& contacts() const { return contacts_; }  // Of the last step.
   const StepProblem& problem() const { return problem_; }            // Of the last step.
+  // The indices into contacts() of the contacts the last step models, in the order of its
+  // λ blocks: contact used_contacts()[k] has the impulse λ[(1 + d) k … (1 + d) k + d]. Left out
+  // are, for planar steps, the contacts whose normal leaves the plane and, with frozen objects,
+  // those without a robot side.
+  const std::vector<int>& used_contacts() const { return used_contacts_; }
   const model::Model& model() const { return *model_; }
   const std::shared_ptr<const model::Model>& model_ptr() const { return model_; }
   const std::shared_ptr<const contact::ContactQuery>& query() const { return query_; }

@@ -1,11 +1,23 @@
 #include "contactplan/sim/mujoco_plant.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
+#include <string>
 
 #include "contactplan/io/error.h"
 
 namespace contactplan::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
 
 const char* ToString(PlantStatus status) {
   switch (status) {
@@ -100,18 +112,40 @@ PlantStatus MujocoPlant::Advance(const Eigen::VectorXd& u, Eigen::VectorXd* q) {
   return PlantStatus::kOk;
 }
 
-PlantStatus MujocoPlant::Hold(double seconds, Eigen::VectorXd* q) {
-  const int steps = static_cast<int>(std::lround(seconds / m_->opt.timestep));
-  if (!StepTo(u_prev_, steps, false)) return PlantStatus::kDiverged;
+int MujocoPlant::HoldSteps(double seconds) const {
+  const double steps = std::round(seconds / m_->opt.timestep);
+  // Also rejects NaN (every comparison is false).
+  if (!(seconds >= 0.0 && std::isfinite(seconds) &&
+        steps <= static_cast<double>(std::numeric_limits<int>::max()))) {
+    throw io::InputError("", "settle_time",
+                         "a finite time >= 0 of at most " +
+                             std::to_string(std::numeric_limits<int>::max()) + " MuJoCo steps");
+  }
+  return static_cast<int>(steps);
+}
+
+PlantStatus MujocoPlant::HoldFor(int steps, Clock::time_point start, Eigen::VectorXd* q) {
+  for (int done = 0; done < steps;) {
+    const int chunk = std::min(substeps_, steps - done);
+    if (!StepTo(u_prev_, chunk, false)) return PlantStatus::kDiverged;
+    done += chunk;
+    if (SecondsSince(start) > options_.max_wall_time_s) return PlantStatus::kTimeLimit;
+  }
   q->resize(model_->nq());
   model_->FromQpos(d_->qpos, *q);
   return PlantStatus::kOk;
 }
 
+PlantStatus MujocoPlant::Hold(double seconds, Eigen::VectorXd* q) {
+  const int steps = HoldSteps(seconds);
+  return HoldFor(steps, Clock::now(), q);
+}
+
 PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u) {
   model_->CheckConfiguration(q0, "q0");
   for (size_t k = 0; k < u.size(); ++k) model_->CheckCommand(u[k], "u[" + std::to_string(k) + "]");
-  const auto start = std::chrono::steady_clock::now();
+  const int settle_steps = HoldSteps(options_.settle_time);
+  const Clock::time_point start = Clock::now();
   PlantResult result;
   Reset(q0);
   Eigen::VectorXd q(model_->nq());
@@ -123,23 +157,17 @@ PlantResult MujocoPlant::Execute(const Eigen::VectorXd& q0, const std::vector<Ei
       break;
     }
     result.q.push_back(q);
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (elapsed > options_.max_wall_time_s) {
+    if (SecondsSince(start) > options_.max_wall_time_s) {
       result.status = PlantStatus::kTimeLimit;
       break;
     }
   }
   if (result.status == PlantStatus::kOk && options_.settle_time > 0) {
-    if (Hold(options_.settle_time, &q) == PlantStatus::kOk) {
-      result.q.push_back(q);
-    } else {
-      result.status = PlantStatus::kDiverged;
-    }
+    result.status = HoldFor(settle_steps, start, &q);
+    if (result.status == PlantStatus::kOk) result.q.push_back(q);
   }
   result.mujoco_steps = mujoco_steps_;
-  result.wall_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.wall_time_s = SecondsSince(start);
   return result;
 }
 

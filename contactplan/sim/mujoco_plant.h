@@ -12,6 +12,7 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
+#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,10 +21,14 @@
 
 namespace contactplan::sim {
 
+// The longest settle time [s] the CLI (`plan --settle`) and the Python bindings accept.
+inline constexpr int kMaxSettleTimeS = 60;
+
 struct PlantOptions {
   double timestep = 0.0;     // MuJoCo step [s]; 0 keeps the MJCF's <option timestep>.
   double settle_time = 0.0;  // Extra time holding the last command before the final sample [s].
-  double max_wall_time_s = 60.0;  // Time limit for one execution.
+  // Time limit for one execution, the settle included, and for one Hold.
+  double max_wall_time_s = 60.0;
 };
 
 enum class PlantStatus { kOk, kDiverged, kTimeLimit };
@@ -45,14 +50,19 @@ class MujocoPlant {
   MujocoPlant(const MujocoPlant&) = delete;
   MujocoPlant& operator=(const MujocoPlant&) = delete;
 
-  // Executes `u` (each of length nq_r) from q0 at rest; inputs are checked (exit-2 errors).
-  // Equivalent to Reset(q0), Advance(u_k) for every k, then Hold(settle_time).
+  // Executes `u` (each of length nq_r) from q0 at rest; inputs, settle_time included (as for
+  // Hold), are checked before any step (exit-2 errors). Equivalent to Reset(q0), Advance(u_k) for
+  // every k, then Hold(settle_time), with one max_wall_time_s for all of it: the status is
+  // kTimeLimit, and q ends at the last sample taken, once it is spent.
   PlantResult Execute(const Eigen::VectorXd& q0, const std::vector<Eigen::VectorXd>& u);
 
   // Step-by-step execution (closed loop): Reset puts the plant at rest at q0 with the command
   // q_r(0); Advance ramps the command from the previous one to u over one step h and writes the
-  // configuration at the step's end to q; Hold keeps the last command for `seconds`. Both return
-  // kDiverged on a non-finite state (the plant then needs a Reset).
+  // configuration at the step's end to q; Hold keeps the last command for `seconds` and writes the
+  // configuration at its end to q. Both return kDiverged on a non-finite state (the plant then
+  // needs a Reset). Hold throws io::InputError naming "settle_time" unless `seconds` is finite,
+  // >= 0 and at most INT_MAX MuJoCo steps, and returns kTimeLimit, q not written, when it has run
+  // max_wall_time_s of wall time.
   void Reset(const Eigen::VectorXd& q0);
   PlantStatus Advance(const Eigen::VectorXd& u, Eigen::VectorXd* q);
   PlantStatus Hold(double seconds, Eigen::VectorXd* q);
@@ -68,6 +78,11 @@ class MujocoPlant {
   // Runs `substeps` MuJoCo steps with the command moving linearly from u_prev_ to u_next (ramp) or
   // held at u_next; false on a non-finite state.
   bool StepTo(const Eigen::VectorXd& u_next, int substeps, bool ramp);
+  // The MuJoCo step count of a hold of `seconds`; throws io::InputError("settle_time") as Hold.
+  int HoldSteps(double seconds) const;
+  // Hold's stepping: `steps` MuJoCo steps at the last command, in chunks of one step h, stopping
+  // with kTimeLimit once more than max_wall_time_s has passed since `start`.
+  PlantStatus HoldFor(int steps, std::chrono::steady_clock::time_point start, Eigen::VectorXd* q);
 
   std::vector<int> actuator_;  // Actuator of each robot joint.
   int substeps_ = 1;

@@ -144,18 +144,20 @@ void BindPlan(py::module_& m) {
       [](const py::object& task, const std::string& planner, const py::object& local_model,
          const py::object& plant, double settle_time) {
         std::shared_ptr<const model::Model> shared = ModelOf(task, "task");
+        CheckSettleTime(settle_time);
         plan::LocalPlanOptions options;
         options.planner = plan::ParsePlannerKind(planner, "planner");
         options.planner_options = plan::ParsePlannerOptions(shared->task());
         if (!local_model.is_none()) {
-          const plan::LocalModelKind kind =
-              plan::ParseLocalModelKind(local_model.cast<std::string>(), "model");
+          const plan::LocalModelKind kind = plan::ParseLocalModelKind(
+              CastValue<std::string>(local_model, "model", "expected a local model name or None"),
+              "model");
           options.planner_options.trajopt.model = kind;
           options.planner_options.mpc.trajopt.model = kind;
         }
         if (!plant.is_none()) {
-          options.planner_options.mpc.plant =
-              plan::ParsePlantKind(plant.cast<std::string>(), "plant");
+          options.planner_options.mpc.plant = plan::ParsePlantKind(
+              CastValue<std::string>(plant, "plant", "expected a plant name or None"), "plant");
         }
         options.settle_time_s = settle_time;
         std::unique_ptr<plan::LocalPlan> result;
@@ -171,7 +173,8 @@ void BindPlan(py::module_& m) {
       "Plans from the task's start with its planner section (docs/task-format.md):\n"
       "planner 'mpc' or 'trajopt'; model overrides planner.model ('motion_set',\n"
       "'exact_taylor', 'smoothed_taylor', 'randomized'), plant planner.plant ('mujoco',\n"
-      "'cqdc'). The inputs are then executed in MuJoCo and held settle_time seconds;\n"
+      "'cqdc'). The inputs are then executed in MuJoCo and held settle_time seconds\n"
+      "(at most 60, as `contactplan plan --settle`);\n"
       "result.validation.success is the verdict (`contactplan plan`'s exit code).");
 }
 

@@ -110,9 +110,15 @@ StepResult ToPython(const sim::CqdcSimulator& simulator, const sim::StepResult& 
   }
   const mjModel* m = simulator.model().mj();
   const contact::ContactSet& contacts = simulator.contacts();
+  // The step's λ blocks follow the contacts it models (sim/cqdc.h), a subset of the candidates.
   const int rows = 1 + step.tangent_dim;
-  int used = 0;
-  for (const contact::Contact& c : contacts) {
+  std::vector<int> lambda_index(static_cast<size_t>(contacts.size()), -1);
+  const std::vector<int>& used = simulator.used_contacts();
+  for (size_t k = 0; k < used.size(); ++k) {
+    lambda_index[static_cast<size_t>(used[k])] = rows * static_cast<int>(k);
+  }
+  for (int i = 0; i < contacts.size(); ++i) {
+    const contact::Contact& c = contacts[i];
     Contact p;
     p.geom_a_id = c.geom_a;
     p.geom_b_id = c.geom_b;
@@ -134,8 +140,7 @@ StepResult ToPython(const sim::CqdcSimulator& simulator, const sim::StepResult& 
     p.t2_W = ToVectorArray(c.t2_W);
     p.in_plane = c.in_plane;
     p.J_c = contacts.has_jacobian() ? py::object(ToMatrixArray(c.J_c)) : py::none();
-    // Planar steps model only the in-plane contacts (sim/cqdc.h), in candidate order.
-    if (step.tangent_dim == 2 || c.in_plane) p.lambda_index = rows * used++;
+    p.lambda_index = lambda_index[static_cast<size_t>(i)];
     out.contacts.append(py::cast(std::move(p)));
   }
   return out;
@@ -194,8 +199,11 @@ RandomizedResult Smooth(Simulator& s, const py::object& q_in, const py::object& 
                         int threads, const std::string& estimator) {
   const model::TaskSpec& task = s.simulator().model().task();
   sim::RandomizedOptions options;
-  options.samples = samples.is_none() ? task.sim.randomized_samples : samples.cast<int>();
-  options.sigma = sigma.is_none() ? task.sim.randomized_sigma : sigma.cast<double>();
+  options.samples = samples.is_none()
+                        ? task.sim.randomized_samples
+                        : CastValue<int>(samples, "samples", "expected an integer or None");
+  options.sigma = sigma.is_none() ? task.sim.randomized_sigma
+                                  : CastValue<double>(sigma, "sigma", "expected a number or None");
   options.seed = seed;
   if (threads < 0) throw io::InputError("", "threads", "expected an integer >= 0 (0: all cores)");
   options.threads = threads;
@@ -246,7 +254,18 @@ sim::CqdcOptions ResolveOptions(const model::Model& model, const py::object& opt
                            "expected one of mode, cone, kappa, mass_scale, include_dJ_dq, "
                            "dJ_dq_step, warm_start");
     }
-    resolved.attr(key.c_str()) = item.second;
+    try {
+      resolved.attr(key.c_str()) = item.second;
+    } catch (const py::error_already_set& e) {
+      // A value of the wrong type (pybind11's TypeError) is bad input like a wrong value.
+      if (!e.matches(PyExc_TypeError)) throw;
+      const py::object current = resolved.attr(key.c_str());
+      throw io::InputError(
+          "", "options['" + key + "']",
+          "expected a value of type " +
+              std::string(py::str(py::type::handle_of(current).attr("__name__"))) + ", got " +
+              std::string(py::str(py::type::handle_of(item.second).attr("__name__"))));
+    }
   }
   return resolved.cast<sim::CqdcOptions>();
 }
@@ -371,7 +390,8 @@ void BindResults(py::module_& m) {
       .def_readonly("J_c", &Contact::J_c, "Contact Jacobian, shape (3, nv), or None.")
       .def_readonly("lambda_index", &Contact::lambda_index,
                     "First row of this contact's impulse in StepResult.lambda_ (1 + d rows),\n"
-                    "or -1 when the contact is not part of the step (planar, out of plane).")
+                    "or -1 when the contact is not part of the step (planar: out of plane;\n"
+                    "mass_scale 0: no robot side).")
       .def("__repr__", [](const Contact& c) {
         return "Contact('" + c.geom_a + "', '" + c.geom_b +
                "', phi=" + std::string(py::repr(py::float_(c.phi))) + ")";
@@ -393,7 +413,8 @@ void BindResults(py::module_& m) {
                     "Contact impulses [μ f_n; f_t] per contact, (n_λ,). (`lambda` is a keyword.)")
       .def_readonly("tangent_dim", &StepResult::tangent_dim, "d: 1 planar, 2 in 3D.")
       .def_readonly("contacts", &StepResult::contacts,
-                    "list[Contact]: every candidate found at q, in the order of lambda_.")
+                    "list[Contact]: every candidate found at q (lambda_index locates its\n"
+                    "impulse in lambda_).")
       .def_readonly("has_derivatives", &StepResult::has_derivatives,
                     "Whether A, B and dlambda_du were computed.")
       .def_readonly("A", &StepResult::A, "∂q+/∂q, (nq, nq), or None.")
@@ -490,7 +511,8 @@ void BindSim(py::module_& m) {
           py::arg("q"), py::arg("u"),
           "step_with_derivatives(q, u) -> StepResult\n\n"
           "As step, and also A = ∂q+/∂q (nq, nq; on quaternion tangent directions),\n"
-          "B = ∂q+/∂u (nq, nq_r) and dlambda_du = ∂λ/∂u (n_λ, nq_r), when the step solved.")
+          "B = ∂q+/∂u (nq, nq_r) and dlambda_du = ∂λ/∂u (n_λ, nq_r) when they could be\n"
+          "computed (has_derivatives); otherwise they are None.")
       .def(
           "clear_warm_start",
           [](Simulator& s) {
@@ -562,9 +584,7 @@ void BindSim(py::module_& m) {
         if (!(timestep >= 0.0) || !std::isfinite(timestep)) {
           throw io::InputError("", "timestep", "expected a finite number >= 0 (0: the MJCF's)");
         }
-        if (!(settle_time >= 0.0) || !std::isfinite(settle_time)) {
-          throw io::InputError("", "settle_time", "expected a finite number >= 0");
-        }
+        CheckSettleTime(settle_time);
         if (!(max_wall_time_s > 0.0)) {
           throw io::InputError("", "max_wall_time_s", "expected a number > 0");
         }
@@ -595,7 +615,9 @@ void BindSim(py::module_& m) {
       "                  max_wall_time_s=60.0) -> PlantResult\n\n"
       "Executes the commands U (T, nq_r), one per CQDC step h, from q0 (nq,) at rest in\n"
       "MuJoCo's second-order dynamics with position actuators of gain K_r\n"
-      "(contactplan/sim/mujoco_plant.h). timestep 0 keeps the MJCF's.");
+      "(contactplan/sim/mujoco_plant.h). timestep 0 keeps the MJCF's. settle_time\n"
+      "(at most 60 s) holds the last command before one more sample; max_wall_time_s\n"
+      "bounds the whole execution (status 'time_limit').");
 }
 
 }  // namespace contactplan::python

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "contactplan/io/error.h"
+#include "contactplan/sim/mujoco_plant.h"
 
 namespace py = pybind11;
 
@@ -55,7 +56,8 @@ std::vector<std::vector<Eigen::VectorXd>> ToBatch(const py::handle& object,
   const py::ssize_t n = a.shape(0), steps = a.shape(1);
   std::vector<std::vector<Eigen::VectorXd>> batch(static_cast<size_t>(n));
   for (py::ssize_t i = 0; i < n; ++i) {
-    const Eigen::Map<const RowMatrixXd> m(a.data(i, 0, 0), steps, cols);
+    // Pointer arithmetic, not a.data(i, 0, 0): that index is out of range when T = 0.
+    const Eigen::Map<const RowMatrixXd> m(a.data() + i * steps * cols, steps, cols);
     auto& rows = batch[static_cast<size_t>(i)];
     rows.resize(static_cast<size_t>(steps));
     for (Eigen::Index k = 0; k < steps; ++k) rows[static_cast<size_t>(k)] = m.row(k).transpose();
@@ -122,10 +124,21 @@ sim::GradientEstimator ParseEstimator(const std::string& text, const std::string
   throw io::InputError("", field, "expected 'first_order' or 'zeroth_order', got '" + text + "'");
 }
 
+void CheckSettleTime(double seconds) {
+  if (!(seconds >= 0.0 && seconds <= sim::kMaxSettleTimeS)) {
+    throw io::InputError("", "settle_time",
+                         "expected a time in [0, " + std::to_string(sim::kMaxSettleTimeS) + "] s");
+  }
+}
+
 std::string ToYaml(const py::handle& value, const std::string& field) {
   if (value.is_none()) return "null";
   if (PyBool_Check(value.ptr())) return value.ptr() == Py_True ? "true" : "false";
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  // A 0-d array is a scalar: its Python value.
+  if (py::isinstance<py::array>(value) && py::reinterpret_borrow<py::array>(value).ndim() == 0) {
+    return ToYaml(value.attr("item")(), field);
+  }
   if (py::isinstance<py::array>(value) || py::isinstance<py::list>(value) ||
       py::isinstance<py::tuple>(value)) {
     std::string s = "[";

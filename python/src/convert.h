@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "contactplan/io/error.h"
 #include "contactplan/model/task.h"
 #include "contactplan/sim/randomized.h"
 #include "contactplan/sim/step_problem.h"
@@ -37,6 +38,18 @@ std::vector<Eigen::VectorXd> ToRows(const pybind11::handle& object, const std::s
 std::vector<std::vector<Eigen::VectorXd>> ToBatch(const pybind11::handle& object,
                                                   const std::string& field, int cols);
 
+// An optional argument or option value converted as pybind11 converts a typed argument; throws
+// io::InputError(field, expected) instead of pybind11's cast_error (a RuntimeError) when it
+// cannot be, e.g. samples="x".
+template <typename T>
+T CastValue(const pybind11::handle& value, const std::string& field, const std::string& expected) {
+  try {
+    return value.cast<T>();
+  } catch (const pybind11::cast_error&) {
+    throw io::InputError("", field, expected);
+  }
+}
+
 // New C-contiguous float64 arrays holding a copy of the argument.
 pybind11::array_t<double> ToVectorArray(const Eigen::Ref<const Eigen::VectorXd>& v);
 pybind11::array_t<double> ToMatrixArray(const Eigen::Ref<const Eigen::MatrixXd>& m);
@@ -52,6 +65,10 @@ const char* ToString(sim::GradientEstimator estimator);
 model::StepMode ParseStepMode(const std::string& text, const std::string& field);
 sim::ConeModel ParseConeModel(const std::string& text, const std::string& field);
 sim::GradientEstimator ParseEstimator(const std::string& text, const std::string& field);
+
+// Throws io::InputError("settle_time") unless 0 <= seconds <= sim::kMaxSettleTimeS, the bound of
+// the CLI's `plan --settle` (so NaN and infinity too).
+void CheckSettleTime(double seconds);
 
 // A Python value as YAML text for a task override: bool → true/false, numbers (inf/nan as
 // .inf/.nan), None → null, str verbatim (it is YAML text), lists/tuples → [a, b], dicts → {k: v}.

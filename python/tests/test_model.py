@@ -57,6 +57,17 @@ class TaskLoadTest(unittest.TestCase):
                                      ["sim.h=0.05", "sim.mode=exact"])
         self.assertEqual((same.sim.h, same.sim.mode), (0.05, "exact"))
 
+    def test_numpy_scalars_and_0d_arrays_are_scalar_overrides(self):
+        for value in (np.array(0.05), np.float64(0.05), np.array(0.05)[()]):
+            with self.subTest(value=repr(value)):
+                task = contactplan.Task.load(PLANAR_HAND, {"sim.h": value})
+                self.assertEqual(task.sim.h, 0.05)
+        task = contactplan.Task.load(
+            PLANAR_HAND, {"sim.randomized_samples": np.array(16),
+                          "sim.mode": np.array("exact")})
+        self.assertEqual(task.sim.randomized_samples, 16)
+        self.assertEqual(task.sim.mode, "exact")
+
     def test_path_like_is_accepted(self):
         task = contactplan.Task.load(pathlib.Path(PLANAR_HAND))
         self.assertTrue(task.file.endswith("planar_hand_ball.yaml"))

@@ -82,6 +82,19 @@ class PlanTest(unittest.TestCase):
             contactplan.plan(task, plant="drake")
         with self.assertRaises(contactplan.InputError):
             contactplan.plan(task, settle_time=-1.0)
+        # At most 60 s, as `contactplan plan --settle`; checked before planning.
+        for settle_time in (60.5, float("inf"), float("nan")):
+            with self.subTest(settle_time=settle_time):
+                with self.assertRaises(contactplan.InputError) as error:
+                    contactplan.plan(task, settle_time=settle_time)
+                self.assertEqual(error.exception.field, "settle_time")
+        # A model or plant that is not a string is bad input too.
+        with self.assertRaises(contactplan.InputError) as error:
+            contactplan.plan(task, model=3)
+        self.assertEqual(error.exception.field, "model")
+        with self.assertRaises(contactplan.InputError) as error:
+            contactplan.plan(task, plant=["mujoco"])
+        self.assertEqual(error.exception.field, "plant")
         with self.assertRaises(contactplan.InputError):
             contactplan.plan("tasks/planar_pusher_box.yaml")
 

@@ -69,6 +69,20 @@ class RolloutTest(unittest.TestCase):
             np.testing.assert_array_equal(result.q,
                                           simulator.rollout(Q0[i], U[i]).q)
 
+    def test_batch_of_empty_input_sequences_returns_the_starts(self):
+        model = planar_hand()
+        Q0 = np.tile(model.q_start, (2, 1))
+        batch = contactplan.batch_rollout(model, Q0,
+                                          np.zeros((2, 0, model.nq_r)))
+        single = contactplan.Simulator(model).rollout(
+            model.q_start, np.zeros((0, model.nq_r)))
+        self.assertEqual(len(batch), 2)
+        for i, result in enumerate(batch):
+            self.assertEqual(result.steps, 0)
+            self.assertEqual(result.status, single.status)
+            self.assertEqual(result.u.shape, (0, model.nq_r))
+            np.testing.assert_array_equal(result.q, Q0[i][None])
+
     def test_bad_inputs_raise_value_error(self):
         model = planar_hand()
         simulator = contactplan.Simulator(model)
@@ -164,6 +178,13 @@ class RandomizedSmoothingTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "estimator"):
             simulator.randomized_smoothing(model.q_start, SQUEEZE,
                                            estimator="second_order")
+        for field, value in (("samples", "x"), ("samples", 2.5),
+                             ("sigma", "x")):
+            with self.subTest(field=field, value=value):
+                with self.assertRaises(contactplan.InputError) as caught:
+                    simulator.randomized_smoothing(model.q_start, SQUEEZE,
+                                                   **{field: value})
+                self.assertEqual(caught.exception.field, field)
 
 
 class MujocoExecutionTest(unittest.TestCase):
@@ -185,6 +206,32 @@ class MujocoExecutionTest(unittest.TestCase):
         with self.assertRaisesRegex(ValueError, "timestep"):
             contactplan.execute_in_mujoco(model, model.q_start,
                                           np.zeros((1, 4)), timestep=-1.0)
+        # settle_time in [0, 60] s, the bound of `contactplan plan --settle`.
+        for settle_time in (-1.0, 60.5, 1e300, float("inf"), float("nan")):
+            with self.subTest(settle_time=settle_time):
+                with self.assertRaises(contactplan.InputError) as caught:
+                    contactplan.execute_in_mujoco(
+                        model, model.q_start, np.tile(model.u_start, (1, 1)),
+                        settle_time=settle_time)
+                self.assertEqual(caught.exception.field, "settle_time")
+
+    def test_settle_adds_the_settled_sample(self):
+        model = planar_hand()
+        U = np.tile(model.u_start, (2, 1))
+        result = contactplan.execute_in_mujoco(model, model.q_start, U,
+                                               settle_time=0.2)
+        self.assertEqual(result.status, "ok")
+        self.assertEqual(result.q.shape, (4, model.nq))
+
+    def test_wall_time_limit_bounds_the_settle(self):
+        model = planar_hand()
+        U = np.tile(model.u_start, (1, 1))
+        result = contactplan.execute_in_mujoco(model, model.q_start, U,
+                                               settle_time=60.0,
+                                               max_wall_time_s=1e-3)
+        self.assertEqual(result.status, "time_limit")
+        self.assertEqual(result.q.shape, (2, model.nq))  # No settled state.
+        self.assertLess(result.mujoco_steps, 60000)
 
 
 if __name__ == "__main__":

@@ -110,6 +110,48 @@ class StepShapesTest(unittest.TestCase):
         simulator.step(model.q_start, model.u_start)
         np.testing.assert_array_equal(first.q_next, kept)
 
+    def test_lambda_index_locates_the_contacts_of_the_step(self):
+        # Frozen objects (mass_scale 0) leave the contacts without a robot
+        # side (the ball on its support) out of the step, as planar steps
+        # leave the out-of-plane ones: lambda_index is -1 for those and
+        # numbers the blocks of lambda_ for the others.
+        model = planar_hand()
+        for mass_scale in (1.0, 0.0):
+            result = contactplan.Simulator(
+                model, {"mass_scale": mass_scale}).step(model.q_start, SQUEEZE)
+            self.assertEqual(result.status, "solved", mass_scale)
+            rows = 1 + result.tangent_dim
+            indices = sorted(c.lambda_index for c in result.contacts
+                             if c.lambda_index >= 0)
+            self.assertEqual(indices,
+                             list(range(0, result.lambda_.size, rows)),
+                             mass_scale)
+            for contact in result.contacts:
+                no_robot = contact.category in ("object-environment",
+                                                "object-object")
+                if mass_scale == 0.0 and no_robot:
+                    self.assertEqual(contact.lambda_index, -1)
+        frozen = contactplan.Simulator(model, {"mass_scale": 0.0}).step(
+            model.q_start, SQUEEZE)
+        self.assertTrue(any(c.category == "object-environment"
+                            for c in frozen.contacts))
+
+    def test_derivatives_are_present_exactly_when_has_derivatives(self):
+        model = planar_hand()
+        result = contactplan.Simulator(model).step_with_derivatives(
+            model.q_start, SQUEEZE)
+        self.assertTrue(result.has_derivatives)
+        for field in ("A", "B", "dlambda_du"):
+            self.assertIsNotNone(getattr(result, field), field)
+        plain = contactplan.Simulator(model).step(model.q_start, SQUEEZE)
+        self.assertFalse(plain.has_derivatives)
+        for field in ("A", "B", "dlambda_du"):
+            self.assertIsNone(getattr(plain, field), field)
+        # The docstring states that contract, not "when the step solved".
+        doc = contactplan.Simulator.step_with_derivatives.__doc__
+        self.assertIn("has_derivatives", doc)
+        self.assertNotIn("when the step solved", doc)
+
     def test_lists_are_accepted_as_arrays(self):
         model = planar_hand()
         simulator = contactplan.Simulator(model)
@@ -228,6 +270,18 @@ class OptionsTest(unittest.TestCase):
             options.mass_scale = float("nan")
         with self.assertRaises(ValueError):
             contactplan.Simulator(model, "exact")
+
+    def test_option_values_of_the_wrong_type_raise_input_error(self):
+        model = planar_hand()
+        for key, value in (("kappa", "x"), ("mode", 1), ("warm_start", "x")):
+            with self.subTest(key=key):
+                with self.assertRaises(contactplan.InputError) as caught:
+                    contactplan.Simulator(model, {key: value})
+                self.assertEqual(caught.exception.field, f"options['{key}']")
+        with self.assertRaises(contactplan.InputError):
+            contactplan.batch_rollout(model, model.q_start[None],
+                                      np.zeros((1, 1, model.nq_r)),
+                                      options={"kappa": "x"})
 
 
 class StepInputErrorTest(unittest.TestCase):

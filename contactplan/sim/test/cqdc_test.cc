@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -341,6 +342,59 @@ TEST(CqdcVsMujoco, SlowPushTracksSecondOrderDynamics) {
   EXPECT_GT(cqdc_travel, 0.1);
   EXPECT_GT(mujoco_travel, 0.1);
   EXPECT_LT(integral, 0.01) << "integral position error [m s] over 2 s";
+}
+
+// A hold of a negative, non-finite or more than INT_MAX-step duration is a settle_time input error,
+// for Hold and, before any step, for Execute.
+TEST(MujocoPlantHold, InvalidDurationsAreSettleTimeInputErrors) {
+  const auto model = LoadTask("planar_pusher_box");
+  MujocoPlant plant(model);
+  plant.Reset(model->q_start());
+  Eigen::VectorXd q;
+  for (const double seconds :
+       {-1.0, std::nan(""), std::numeric_limits<double>::infinity(), 1e300}) {
+    try {
+      plant.Hold(seconds, &q);
+      ADD_FAILURE() << "no error for " << seconds;
+    } catch (const io::InputError& e) {
+      EXPECT_EQ(e.field(), "settle_time") << seconds;
+    }
+  }
+  EXPECT_EQ(plant.Hold(0.0, &q), PlantStatus::kOk);
+  PlantOptions options;
+  options.settle_time = std::numeric_limits<double>::infinity();
+  MujocoPlant settling(model, options);
+  EXPECT_THROW(settling.Execute(model->q_start(), {model->u_start()}), io::InputError);
+}
+
+// A settle adds round(settle_time / timestep) MuJoCo steps and one sample, the settled state.
+TEST(MujocoPlantHold, SettleAddsItsStepsAndTheSettledSample) {
+  const auto model = LoadTask("planar_pusher_box");
+  PlantOptions options;
+  options.settle_time = 0.25;
+  MujocoPlant plant(model, options);
+  const PlantResult result = plant.Execute(model->q_start(), {model->u_start(), model->u_start()});
+  ASSERT_EQ(result.status, PlantStatus::kOk);
+  EXPECT_EQ(result.q.size(), 4u);
+  EXPECT_EQ(result.mujoco_steps,
+            2 * plant.substeps() + std::lround(options.settle_time / plant.mj()->opt.timestep));
+}
+
+// max_wall_time_s bounds a hold, alone or as the settle of an execution, which then ends at the
+// last step's sample without a settled state.
+TEST(MujocoPlantHold, HoldStopsAtTheWallTimeLimit) {
+  const auto model = LoadTask("planar_pusher_box");
+  PlantOptions options;
+  options.max_wall_time_s = 0.01;
+  options.settle_time = 1e5;  // About 1e8 MuJoCo steps: far more than 0.01 s of wall time.
+  MujocoPlant plant(model, options);
+  plant.Reset(model->q_start());
+  Eigen::VectorXd q;
+  EXPECT_EQ(plant.Hold(options.settle_time, &q), PlantStatus::kTimeLimit);
+  const PlantResult result = plant.Execute(model->q_start(), {model->u_start()});
+  EXPECT_EQ(result.status, PlantStatus::kTimeLimit);
+  EXPECT_EQ(result.q.size(), 2u);
+  EXPECT_LT(result.mujoco_steps, std::lround(options.settle_time / plant.mj()->opt.timestep));
 }
 
 TEST(CqdcInput, WrongLengthsAndNonFiniteValuesAreInputErrors) {

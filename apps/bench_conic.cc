@@ -382,7 +382,9 @@ std::vector<Row> BenchSocp(const ConicBenchOptions& options, const std::filesyst
   std::vector<std::string> argv = {
       options.python,     options.cvxopt_peer,           "--tol", "1e-8", "--repeat", "20",
       "--known-feasible", (tmp / "cvxopt.json").string()};
-  for (const auto& [name, problem] : problems) {
+  for (const auto& entry : problems) {
+    const std::string& name = entry.first;
+    const opt::ConicProblem& problem = entry.second;
     const std::string path = (tmp / (name + ".json")).string();
     io::WriteFileAtomically(path, opt::FormatConicJson(problem));
     argv.push_back(path);
@@ -398,7 +400,9 @@ std::vector<Row> BenchSocp(const ConicBenchOptions& options, const std::filesyst
   }
 
   std::vector<Row> rows;
-  for (const auto& [name, problem] : problems) {
+  for (const auto& entry : problems) {
+    const std::string& name = entry.first;
+    const opt::ConicProblem& problem = entry.second;
     Row row;
     row.problem = name;
     opt::SolveResult ours;

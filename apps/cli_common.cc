@@ -45,25 +45,30 @@ bool SplitNumbers(const std::string& text, std::vector<double>* values, std::str
   return true;
 }
 
-// A header line: no token even starts like a number ("u0, u1"; not "nan", "0.1x" or "1e999",
-// which are data rows with a bad entry).
+// Whether `token` starts like a number (std::stod reads a prefix of it: "1", "nan", "0.1x",
+// "1e999").
+bool StartsLikeNumber(const std::string& token) {
+  try {
+    std::stod(token);
+  } catch (const std::invalid_argument&) {
+    return false;
+  } catch (const std::out_of_range&) {
+  }
+  return true;
+}
+
+// A header line: it has tokens and none starts like a number ("u0, u1"; a line with "nan",
+// "0.1x" or "1e999" is a data row with a bad entry).
 bool IsHeader(const std::string& text) {
   std::string normalized = text;
   for (char& c : normalized) c = (c == ',' || c == '\t' || c == '\r') ? ' ' : c;
   std::istringstream tokens(normalized);
   std::string token;
-  bool any = false;
-  while (tokens >> token) {
-    any = true;
-    try {
-      std::stod(token);
-      return false;
-    } catch (const std::invalid_argument&) {
-    } catch (const std::out_of_range&) {
-      return false;
-    }
+  int count = 0;
+  for (; tokens >> token; ++count) {
+    if (StartsLikeNumber(token)) return false;
   }
-  return any;
+  return count > 0;
 }
 
 }  // namespace

@@ -49,6 +49,17 @@ class MjcfCompat : public ::testing::Test {
     return path.string();
   }
 
+  // Expects the model at `path` to load mapped (implicitfast → implicit) with its one mesh, and
+  // nothing left in the temporary area.
+  void ExpectMappedWithTheMesh(const std::string& path) const {
+    mjModel* m = LoadMujocoModel(path);
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->opt.integrator, mjINT_IMPLICIT);
+    EXPECT_EQ(m->nmesh, 1);
+    mj_deleteModel(m);
+    ExpectNoTemporaryFiles();
+  }
+
   // Expects nothing left in the temporary area LoadMujocoModel uses.
   void ExpectNoTemporaryFiles() const {
     EXPECT_TRUE(fs::is_empty(dir_ / "tmp"))
@@ -70,6 +81,12 @@ const char* kBody = R"(  <worldbody>
 // A tetrahedron in OBJ format.
 const char* kTetObj =
     "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+// The end of a model whose one geom is the mesh tet.obj.
+const std::string kTetMeshScene =
+    "  <asset><mesh name=\"tet\" file=\"tet.obj\"/></asset>\n"
+    "  <worldbody><geom type=\"mesh\" mesh=\"tet\"/></worldbody>\n"
+    "</mujoco>\n";
 
 std::string ReadAll(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -217,16 +234,9 @@ TEST_F(MjcfCompat, MeshdirOutsideTheModelDirectoryResolvesInAMappedFile) {
   Write("meshes/tet.obj", kTetObj);
   const std::string path = Write("models/scene.xml",
                                  "<mujoco>\n  <compiler meshdir=\"../meshes\"/>\n"
-                                 "  <option integrator=\"implicitfast\"/>\n"
-                                 "  <asset><mesh name=\"tet\" file=\"tet.obj\"/></asset>\n"
-                                 "  <worldbody><geom type=\"mesh\" mesh=\"tet\"/></worldbody>\n"
-                                 "</mujoco>\n");
-  mjModel* m = LoadMujocoModel(path);
-  ASSERT_NE(m, nullptr);
-  EXPECT_EQ(m->opt.integrator, mjINT_IMPLICIT);
-  EXPECT_EQ(m->nmesh, 1);
-  mj_deleteModel(m);
-  ExpectNoTemporaryFiles();
+                                 "  <option integrator=\"implicitfast\"/>\n" +
+                                     kTetMeshScene);
+  ExpectMappedWithTheMesh(path);
 }
 
 TEST_F(MjcfCompat, MappedIncludeInASubdirectoryLoads) {
@@ -236,11 +246,8 @@ TEST_F(MjcfCompat, MappedIncludeInASubdirectoryLoads) {
         "<mujoco>\n  <option integrator=\"implicitfast\"/>\n"
         "  <include file=\"inc/body.xml\"/>\n</mujoco>\n");
   Write("models/inc/body.xml", std::string("<mujoco>\n") + kBody + "</mujoco>\n");
-  const std::string path = Write("models/scene.xml",
-                                 "<mujoco>\n  <include file=\"inc/opt.xml\"/>\n"
-                                 "  <asset><mesh name=\"tet\" file=\"tet.obj\"/></asset>\n"
-                                 "  <worldbody><geom type=\"mesh\" mesh=\"tet\"/></worldbody>\n"
-                                 "</mujoco>\n");
+  const std::string path =
+      Write("models/scene.xml", "<mujoco>\n  <include file=\"inc/opt.xml\"/>\n" + kTetMeshScene);
   mjModel* m = LoadMujocoModel(path);
   ASSERT_NE(m, nullptr);
   EXPECT_EQ(m->opt.integrator, mjINT_IMPLICIT);
@@ -252,19 +259,11 @@ TEST_F(MjcfCompat, MappedIncludeInASubdirectoryLoads) {
 
 TEST_F(MjcfCompat, SymlinkedModelFileIsMappedWithItsLinkDirectory) {
   Write("models/tet.obj", kTetObj);
-  const std::string real = Write("elsewhere/real.xml",
-                                 "<mujoco>\n  <option integrator=\"implicitfast\"/>\n"
-                                 "  <asset><mesh name=\"tet\" file=\"tet.obj\"/></asset>\n"
-                                 "  <worldbody><geom type=\"mesh\" mesh=\"tet\"/></worldbody>\n"
-                                 "</mujoco>\n");
+  const std::string real = Write(
+      "elsewhere/real.xml", "<mujoco>\n  <option integrator=\"implicitfast\"/>\n" + kTetMeshScene);
   const fs::path path = dir_ / "models" / "scene.xml";
   fs::create_symlink(real, path);
-  mjModel* m = LoadMujocoModel(path.string());
-  ASSERT_NE(m, nullptr);
-  EXPECT_EQ(m->opt.integrator, mjINT_IMPLICIT);
-  EXPECT_EQ(m->nmesh, 1);
-  mj_deleteModel(m);
-  ExpectNoTemporaryFiles();
+  ExpectMappedWithTheMesh(path.string());
 }
 
 TEST_F(MjcfCompat, CommentedOutConstructsAreIgnored) {

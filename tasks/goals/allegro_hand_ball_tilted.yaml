@@ -10,7 +10,8 @@
 # smaller radii and larger kappa did worse, so MPC applied hold-still inputs and the ball never
 # moved. On 60 goals (seeds 0 and 1) 30 reached against 21, median error 4.9° against 11° (docs/
 # architecture.md, "What limits the local planner"). On the flat palm the same settings move the
-# ball more and it falls off more often (2 of 30 reached either way), so that task keeps its own.
+# ball more and it falls off more often (30 goals: 3 reached against 2, median error 52° against
+# 41°), so that task keeps its own.
 task: ../allegro_hand_ball.yaml
 set: ["sim.gravity=[2.5881904510252074, 0, -9.659258262890683]", "planner.kappa_end=20000",
       "planner.iterations_per_step=3", "planner.accept_ratio=0.01"]

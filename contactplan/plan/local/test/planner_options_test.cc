@@ -85,7 +85,7 @@ TEST(PlannerOptions, StructuralErrorsAreInputErrors) {
 }
 
 TEST(PlannerOptions, OverriddenOptionsNameTheSetOption) {
-  for (const std::string& assignment :
+  for (const std::string assignment :
        {"planner.horizon=[1]", "planner.bogus=1", "planner.running_weight=-1"}) {
     const std::string key = assignment.substr(0, assignment.find('='));
     const io::InputError e = ExpectError("planner: {}", key, {assignment});

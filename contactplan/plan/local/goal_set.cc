@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <sstream>
 
@@ -85,19 +86,21 @@ GoalSet ParseGoalSet(const std::string& path) {
   } else {
     fail(generator_node, "generator", "planar_pose, planar_yaw or rotation");
   }
-  auto number = [&](const char* key, double* value) {
+  // A finite number in [0, max].
+  auto number = [&](const char* key, double max, const char* expected, double* value) {
     const YAML::Node node = root[key];
     if (!node) return;
     try {
       *value = node.as<double>();
     } catch (const YAML::Exception&) {
-      fail(node, key, "a number >= 0");
+      fail(node, key, expected);
     }
-    if (!(*value >= 0) || !std::isfinite(*value)) fail(node, key, "a number >= 0");
+    if (!(*value >= 0 && *value <= max)) fail(node, key, expected);
   };
-  number("position_radius_m", &set.position_radius_m);
-  number("yaw_range_deg", &set.yaw_range_deg);
-  number("max_angle_deg", &set.max_angle_deg);
+  number("position_radius_m", std::numeric_limits<double>::max(), "a finite number >= 0",
+         &set.position_radius_m);
+  number("yaw_range_deg", 180.0, "an angle in [0, 180] degrees", &set.yaw_range_deg);
+  number("max_angle_deg", 180.0, "an angle in [0, 180] degrees", &set.max_angle_deg);
   return set;
 }
 

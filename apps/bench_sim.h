@@ -40,7 +40,7 @@ struct SimBenchOptions {
   bool json = false;
   std::string tasks_dir;               // Directory of the task files (default: the repository's).
   std::vector<std::string> scenes;     // Task names; empty: every task in tasks_dir.
-  std::vector<std::string> overrides;  // --set on every task (after sim.mode=smoothed).
+  std::vector<std::string> overrides;  // --set on every task (the cases keep their own mode).
   double seconds_per_case = 0.3;       // Timing budget per case (at least min_runs calls).
   int min_runs = 20;
 };

@@ -186,11 +186,7 @@ int RunPlan(const PlanArgs& args) {
   }
   if (!args.model.empty()) task_args.overrides.push_back("planner.model=" + args.model);
   if (!args.plant.empty()) task_args.overrides.push_back("planner.plant=" + args.plant);
-  // Also rejects NaN and infinity; the bound keeps the settle's MuJoCo step count small.
-  if (!(args.settle_time_s >= 0 && args.settle_time_s <= sim::kMaxSettleTimeS)) {
-    throw io::InputError("", "--settle",
-                         "a time in [0, " + std::to_string(sim::kMaxSettleTimeS) + "] s");
-  }
+  sim::CheckSettleTime(args.settle_time_s, "--settle");
   options.settle_time_s = args.settle_time_s;
   const auto model = LoadTaskModel(task_args);
   options.planner_options = plan::ParsePlannerOptions(model->task());

@@ -163,7 +163,6 @@ struct SolverOptions {
 
 // Every field equal (a solver set up with `a` solves as one set up with `b`).
 bool operator==(const SolverOptions& a, const SolverOptions& b);
-inline bool operator!=(const SolverOptions& a, const SolverOptions& b) { return !(a == b); }
 
 struct SolveResult {
   SolveStatus status = SolveStatus::kNumericalError;

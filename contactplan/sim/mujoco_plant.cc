@@ -19,6 +19,12 @@ double SecondsSince(Clock::time_point start) {
 
 }  // namespace
 
+void CheckSettleTime(double seconds, const std::string& field) {
+  if (!(seconds >= 0.0 && seconds <= kMaxSettleTimeS)) {
+    throw io::InputError("", field, "a time in [0, " + std::to_string(kMaxSettleTimeS) + "] s");
+  }
+}
+
 const char* ToString(PlantStatus status) {
   switch (status) {
     case PlantStatus::kOk:

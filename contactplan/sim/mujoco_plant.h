@@ -24,6 +24,10 @@ namespace contactplan::sim {
 // The longest settle time [s] the CLI (`plan --settle`) and the Python bindings accept.
 inline constexpr int kMaxSettleTimeS = 60;
 
+// Throws io::InputError(field, …) unless 0 <= seconds <= kMaxSettleTimeS (so NaN and infinity
+// too): the front ends' check of a settle time before they plan or execute.
+void CheckSettleTime(double seconds, const std::string& field);
+
 struct PlantOptions {
   double timestep = 0.0;     // MuJoCo step [s]; 0 keeps the MJCF's <option timestep>.
   double settle_time = 0.0;  // Extra time holding the last command before the final sample [s].

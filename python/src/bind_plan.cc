@@ -11,6 +11,7 @@
 #include "contactplan/io/error.h"
 #include "contactplan/plan/local/local_plan.h"
 #include "contactplan/plan/local/planner_options.h"
+#include "contactplan/sim/mujoco_plant.h"
 #include "python/src/bindings.h"
 #include "python/src/convert.h"
 
@@ -144,7 +145,7 @@ void BindPlan(py::module_& m) {
       [](const py::object& task, const std::string& planner, const py::object& local_model,
          const py::object& plant, double settle_time) {
         std::shared_ptr<const model::Model> shared = ModelOf(task, "task");
-        CheckSettleTime(settle_time);
+        sim::CheckSettleTime(settle_time, "settle_time");
         plan::LocalPlanOptions options;
         options.planner = plan::ParsePlannerKind(planner, "planner");
         options.planner_options = plan::ParsePlannerOptions(shared->task());

@@ -584,7 +584,7 @@ void BindSim(py::module_& m) {
         if (!(timestep >= 0.0) || !std::isfinite(timestep)) {
           throw io::InputError("", "timestep", "expected a finite number >= 0 (0: the MJCF's)");
         }
-        CheckSettleTime(settle_time);
+        sim::CheckSettleTime(settle_time, "settle_time");
         if (!(max_wall_time_s > 0.0)) {
           throw io::InputError("", "max_wall_time_s", "expected a number > 0");
         }

@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "contactplan/io/error.h"
-#include "contactplan/sim/mujoco_plant.h"
 
 namespace py = pybind11;
 
@@ -122,13 +121,6 @@ sim::GradientEstimator ParseEstimator(const std::string& text, const std::string
   if (text == "first_order") return sim::GradientEstimator::kFirstOrder;
   if (text == "zeroth_order") return sim::GradientEstimator::kZerothOrder;
   throw io::InputError("", field, "expected 'first_order' or 'zeroth_order', got '" + text + "'");
-}
-
-void CheckSettleTime(double seconds) {
-  if (!(seconds >= 0.0 && seconds <= sim::kMaxSettleTimeS)) {
-    throw io::InputError("", "settle_time",
-                         "expected a time in [0, " + std::to_string(sim::kMaxSettleTimeS) + "] s");
-  }
 }
 
 std::string ToYaml(const py::handle& value, const std::string& field) {

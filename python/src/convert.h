@@ -66,10 +66,6 @@ model::StepMode ParseStepMode(const std::string& text, const std::string& field)
 sim::ConeModel ParseConeModel(const std::string& text, const std::string& field);
 sim::GradientEstimator ParseEstimator(const std::string& text, const std::string& field);
 
-// Throws io::InputError("settle_time") unless 0 <= seconds <= sim::kMaxSettleTimeS, the bound of
-// the CLI's `plan --settle` (so NaN and infinity too).
-void CheckSettleTime(double seconds);
-
 // A Python value as YAML text for a task override: bool → true/false, numbers (inf/nan as
 // .inf/.nan), None → null, str verbatim (it is YAML text), lists/tuples → [a, b], dicts → {k: v}.
 std::string ToYaml(const pybind11::handle& value, const std::string& field);

@@ -7,7 +7,6 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -23,6 +22,7 @@
 #include <vector>
 
 #include "contactplan/io/atomic_file.h"
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 #include "contactplan/opt/conic_json.h"
 #include "contactplan/opt/conic_solver.h"
@@ -33,11 +33,8 @@ extern char** environ;
 namespace contactplan::cli {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+using io::Clock;
+using io::SecondsSince;
 
 struct ProcessRun {
   int exit_code = -1;  // −1: could not be started or did not exit normally.

@@ -1,23 +1,17 @@
 #include "contactplan/sim/mujoco_plant.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <string>
 
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 
 namespace contactplan::sim {
-namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
-}  // namespace
+using io::Clock;
+using io::SecondsSince;
 
 void CheckSettleTime(double seconds, const std::string& field) {
   if (!(seconds >= 0.0 && seconds <= kMaxSettleTimeS)) {

@@ -12,11 +12,11 @@
 #include <mujoco/mujoco.h>
 
 #include <Eigen/Core>
-#include <chrono>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "contactplan/io/clock.h"
 #include "contactplan/model/model.h"
 
 namespace contactplan::sim {
@@ -86,7 +86,7 @@ class MujocoPlant {
   int HoldSteps(double seconds) const;
   // Hold's stepping: `steps` MuJoCo steps at the last command, in chunks of one step h, stopping
   // with kTimeLimit once more than max_wall_time_s has passed since `start`.
-  PlantStatus HoldFor(int steps, std::chrono::steady_clock::time_point start, Eigen::VectorXd* q);
+  PlantStatus HoldFor(int steps, io::Clock::time_point start, Eigen::VectorXd* q);
 
   std::vector<int> actuator_;  // Actuator of each robot joint.
   int substeps_ = 1;

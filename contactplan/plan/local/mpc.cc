@@ -1,20 +1,17 @@
 #include "contactplan/plan/local/mpc.h"
 
-#include <chrono>
 #include <cmath>
 #include <sstream>
 #include <utility>
 
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 
 namespace contactplan::plan {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+using io::Clock;
+using io::SecondsSince;
 
 }  // namespace
 

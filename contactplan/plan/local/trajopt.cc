@@ -2,22 +2,19 @@
 
 #include <Eigen/SparseCore>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <utility>
 
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 
 namespace contactplan::plan {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double SecondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
+using io::Clock;
+using io::SecondsSince;
 
 void AddBlock(std::vector<Eigen::Triplet<double>>* triplets, int row, int col,
               const Eigen::MatrixXd& block, double scale) {

@@ -292,10 +292,9 @@ const StepResult& CqdcSimulator::Step(const Eigen::Ref<const Eigen::VectorXd>& q
   result_.lambda.resize(problem_.num_contacts() * problem_.rows_per_contact());
   result_.lambda.setConstant(std::numeric_limits<double>::quiet_NaN());
   const bool solved = Solve();
-  if (frozen_objects_) {
-    const Eigen::VectorXd v_r = result_.v.head(nr);
-    result_.v.setZero();
-    result_.v.tail(nr) = v_r;
+  if (frozen_objects_) {  // v = [0; v_r]: the solver's robot velocities move to the tail.
+    for (int i = nr - 1; i >= 0; --i) result_.v[nv - nr + i] = result_.v[i];
+    result_.v.head(nv - nr).setZero();
   }
   if (result_.status == StepStatus::kSolved || result_.status == StepStatus::kMaxIterations) {
     model_->Integrate(q_, result_.v, problem_.h, result_.q_next);

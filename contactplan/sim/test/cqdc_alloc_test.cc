@@ -1,10 +1,12 @@
 // A CQDC step allocates nothing on the heap after warm-up with the same contact count: the smoothed
 // and the exact step with A, B and ∂λ/∂u on the Allegro scene and the planar hand, cold and
-// warm-started (contactplan/testing/counting_allocator.h).
+// warm-started, with moving and with frozen objects (mass_scale = 0)
+// (contactplan/testing/counting_allocator.h).
 #include <gtest/gtest.h>
 
 #include <string>
 #include <tuple>
+#include <vector>
 
 #include "contactplan/sim/cqdc.h"
 #include "contactplan/testing/counting_allocator.h"
@@ -16,12 +18,15 @@ namespace {
 class CqdcAllocation : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
 
 // Steps once with derivatives (warm-up), then counts the allocations of a step with A, B and ∂λ/∂u
-// and of one without, in sim mode `mode`.
+// and of one without, in sim mode `mode` (and with the task's mass_scale replaced by `mass_scale`
+// when not empty).
 void ExpectWarmStepsDoNotAllocate(const std::string& scene, bool warm_start,
-                                  const std::string& mode) {
+                                  const std::string& mode, const std::string& mass_scale = "") {
   const std::string path =
       std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + scene + ".yaml";
-  const auto model = model::Model::Load(model::ParseTaskFile(path, {"sim.mode=" + mode}));
+  std::vector<std::string> overrides = {"sim.mode=" + mode};
+  if (!mass_scale.empty()) overrides.push_back("sim.mass_scale=" + mass_scale);
+  const auto model = model::Model::Load(model::ParseTaskFile(path, overrides));
   CqdcOptions options = CqdcOptions::FromTask(model->task());
   options.warm_start = warm_start;
   CqdcSimulator simulator(model, options);
@@ -49,6 +54,12 @@ TEST_P(CqdcAllocation, WarmSmoothedStepWithDerivativesDoesNotAllocate) {
 
 TEST_P(CqdcAllocation, WarmExactStepWithDerivativesDoesNotAllocate) {
   ExpectWarmStepsDoNotAllocate(std::get<0>(GetParam()), std::get<1>(GetParam()), "exact");
+}
+
+// Frozen objects: the decision variables are the robot's velocities only.
+TEST_P(CqdcAllocation, FrozenObjectStepsDoNotAllocate) {
+  ExpectWarmStepsDoNotAllocate(std::get<0>(GetParam()), std::get<1>(GetParam()), "smoothed", "0");
+  ExpectWarmStepsDoNotAllocate(std::get<0>(GetParam()), std::get<1>(GetParam()), "exact", "0");
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, CqdcAllocation,

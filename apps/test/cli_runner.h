@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <string>
 
+#include "contactplan/testing/source_dir.h"
+
 namespace contactplan::cli::test {
 
 struct CliRun {
@@ -33,11 +35,7 @@ inline CliRun RunCli(const std::string& args, const std::string& env = "") {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
 }
 
-// The repository (ctest sets CONTACTPLAN_SOURCE_DIR); unset, every path under it fails to open.
-inline std::string SourceDir() {
-  const char* dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
-  return dir != nullptr ? dir : "CONTACTPLAN_SOURCE_DIR-is-unset";
-}
+using contactplan::testing::SourceDir;
 
 // A fresh directory under the system's temporary directory, named after `prefix`, the process and
 // the running test.

@@ -10,6 +10,7 @@
 
 #include "contactplan/sim/cqdc.h"
 #include "contactplan/testing/counting_allocator.h"
+#include "contactplan/testing/source_dir.h"
 
 namespace contactplan::sim {
 namespace {
@@ -22,8 +23,7 @@ class CqdcAllocation : public ::testing::TestWithParam<std::tuple<std::string, b
 // when not empty).
 void ExpectWarmStepsDoNotAllocate(const std::string& scene, bool warm_start,
                                   const std::string& mode, const std::string& mass_scale = "") {
-  const std::string path =
-      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + scene + ".yaml";
+  const std::string path = contactplan::testing::SourceDir() + "/tasks/" + scene + ".yaml";
   std::vector<std::string> overrides = {"sim.mode=" + mode};
   if (!mass_scale.empty()) overrides.push_back("sim.mass_scale=" + mass_scale);
   const auto model = model::Model::Load(model::ParseTaskFile(path, overrides));

@@ -13,14 +13,14 @@
 #include "contactplan/io/error.h"
 #include "contactplan/model/model.h"
 #include "contactplan/sim/mujoco_plant.h"
+#include "contactplan/testing/source_dir.h"
 
 namespace contactplan::sim {
 namespace {
 
 std::shared_ptr<const model::Model> LoadTask(const std::string& name,
                                              const std::vector<std::string>& overrides = {}) {
-  const std::string path =
-      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/" + name + ".yaml";
+  const std::string path = contactplan::testing::SourceDir() + "/tasks/" + name + ".yaml";
   return model::Model::Load(model::ParseTaskFile(path, overrides));
 }
 

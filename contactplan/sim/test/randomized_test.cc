@@ -11,13 +11,13 @@
 
 #include "contactplan/io/error.h"
 #include "contactplan/sim/rollout.h"
+#include "contactplan/testing/source_dir.h"
 
 namespace contactplan::sim {
 namespace {
 
 std::shared_ptr<const model::Model> LoadPusher() {
-  const std::string path =
-      std::string(std::getenv("CONTACTPLAN_SOURCE_DIR")) + "/tasks/planar_pusher_box.yaml";
+  const std::string path = contactplan::testing::SourceDir() + "/tasks/planar_pusher_box.yaml";
   return model::Model::Load(model::ParseTaskFile(
       path, {"sim.mode=exact", "sim.cone=pyramid", "contact.detection_distance=0.1"}));
 }

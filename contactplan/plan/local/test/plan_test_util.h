@@ -1,20 +1,16 @@
 // Shared helpers of the local planning tests: loading a benchmark task with overrides.
 #pragma once
 
-#include <cstdlib>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "contactplan/model/model.h"
+#include "contactplan/testing/source_dir.h"
 
 namespace contactplan::plan {
 
-// The repository (ctest sets CONTACTPLAN_SOURCE_DIR); unset, every path under it fails to open.
-inline std::string SourceDir() {
-  const char* dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
-  return dir != nullptr ? dir : "CONTACTPLAN_SOURCE_DIR-is-unset";
-}
+using contactplan::testing::SourceDir;
 
 inline std::shared_ptr<const model::Model> LoadTask(
     const std::string& name, const std::vector<std::string>& overrides = {}) {

@@ -7,9 +7,13 @@
 # a distance" that the exact step does not deliver, and MPC made no progress at all.
 #
 # The task's step is exact (the planners' rollouts and the CQDC plant; the smoothed step at kappa
-# 100 pushes the resting ball off the palm under hold-still inputs); the motion-set models are
-# smoothed with kappa annealed geometrically 200 -> 6000 within each MPC solve, the published
-# iterative-MPC schedule (REFERENCES.md §1), over 6 trust-region iterations per step.
+# 100 pushes the resting ball off the palm under hold-still inputs). Each MPC step takes one
+# accepted trust-region step: first on motion-set models smoothed at kappa 6000, and only when that
+# step is rejected on models at kappa 100, whose force at a distance moves fingertips that are
+# short of the ball. Against the published iterative-MPC schedule (kappa 200 -> 6000 over 6
+# iterations per step, REFERENCES.md §1), on 60 goals (seeds 0, 1) in MuJoCo: 6 reached against 6,
+# median MPC step 24-32 ms against 83-86 ms (docs/architecture.md, "What limits the local
+# planner").
 name: allegro_hand_ball
 model: ../models/allegro_hand_ball.xml
 robot:
@@ -40,7 +44,8 @@ goal:
   quaternion: [0.9659258262890683, 0, 0, 0.25881904510252074]   # 30 degrees about z
   tolerance: {position_m: 0.02, orientation_deg: 5}
 planner:
-  kappa_start: 200
-  kappa_end: 6000
-  iterations_per_step: 6
+  kappa_start: 6000
+  kappa_end: 100
+  iterations_per_step: 2
+  accepted_per_step: 1
 seed: 0

@@ -61,6 +61,8 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   reader.Read("iterations", &t.max_iterations);
   int iterations_per_step = 3;
   reader.Read("iterations_per_step", &iterations_per_step);
+  int accepted_per_step = 0;
+  reader.Read("accepted_per_step", &accepted_per_step);
   reader.Read("time_limit_s", &t.time_limit_s);
   reader.Read("trust_radius", &t.trust_radius);
   reader.Read("min_trust_radius", &t.min_trust_radius);
@@ -89,6 +91,7 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   }
   t.solver.tol_gap_abs = t.solver.tol_gap_rel = t.solver.tol_feas = solver_tolerance;
   if (iterations_per_step < 1) reader.Fail("iterations_per_step", "an integer >= 1");
+  if (accepted_per_step < 0) reader.Fail("accepted_per_step", "an integer >= 0 (0: no limit)");
   t.randomized.samples = task.sim.randomized_samples;
   t.randomized.sigma = task.sim.randomized_sigma;
   t.randomized.seed = static_cast<uint64_t>(task.seed);
@@ -100,6 +103,7 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
     options.mpc = m;
     options.mpc.trajopt = t;
     options.mpc.trajopt.max_iterations = iterations_per_step;
+    options.mpc.trajopt.max_accepted_iterations = accepted_per_step;
     CheckTrajoptOptions(options.trajopt);
     CheckMpcOptions(options.mpc);
   } catch (const io::InputError& e) {

@@ -8,6 +8,7 @@
 //     horizon: 10                # T
 //     iterations: 20             # trajopt iterations (the `trajopt` planner)
 //     iterations_per_step: 3     # trajopt iterations per MPC step
+//     accepted_per_step: 0       # ...ending after this many accepted steps (0: no limit)
 //     time_limit_s: 30           # one trajopt solve
 //     trust_radius: 0.05         # initial ε; also min_trust_radius, max_trust_radius
 //     accept_ratio: 0.1          # ρ = actual / predicted decrease needed to accept a step

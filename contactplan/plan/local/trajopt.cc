@@ -34,6 +34,7 @@ void CheckTrajoptOptions(const TrajoptOptions& o) {
   const auto finite = [](double x) { return std::isfinite(x); };
   require(o.horizon >= 1, "horizon", "an integer >= 1");
   require(o.max_iterations >= 1, "iterations", "an integer >= 1");
+  require(o.max_accepted_iterations >= 0, "accepted_per_step", "an integer >= 0 (0: no limit)");
   require(finite(o.time_limit_s) && o.time_limit_s > 0, "time_limit_s", "a finite time > 0");
   require(finite(o.min_trust_radius) && o.min_trust_radius > 0, "min_trust_radius",
           "a finite radius > 0");
@@ -342,6 +343,7 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
   Eigen::SparseMatrix<double> P_cost;
   Eigen::VectorXd c_cost;
   bool warm_available = false;  // conic_ holds a solution of this Solve's previous subproblem.
+  int accepted = 0;
   for (int i = 0; i < options_.max_iterations; ++i) {
     if (cost <= options_.cost_tolerance) {
       result.status = TrajoptStatus::kConverged;
@@ -435,6 +437,10 @@ TrajoptResult TrajectoryOptimizer::Solve(const Eigen::VectorXd& q0, const Eigen:
     }
     result.iterations.push_back(iteration);
     if (progress_) progress_(i, iteration, SecondsSince(start));
+    accepted += iteration.accepted ? 1 : 0;
+    if (options_.max_accepted_iterations > 0 && accepted >= options_.max_accepted_iterations) {
+      break;  // kMaxIterations (or kConverged below).
+    }
     if (epsilon < options_.min_trust_radius) {
       result.status = TrajoptStatus::kTrustRegionCollapsed;
       break;

@@ -29,7 +29,10 @@
 // ρ = ΔJ / ΔJ_pred. The step is accepted when ΔJ > 0 and ρ ≥ accept_ratio (so every accepted
 // iteration decreases the true cost); ε is multiplied by shrink_factor when ρ < shrink_ratio or the
 // step is rejected, and by grow_factor (up to max) when ρ > grow_ratio and some ‖δu_t‖ reached ε.
-// κ annealing: iteration i builds smoothed models at κ_i = κ_s (κ_e/κ_s)^{min(1, i/(n_κ−1))}.
+// With max_accepted_iterations > 0 the method also stops after that many accepted steps.
+// κ annealing: iteration i builds smoothed models at κ_i = κ_s (κ_e/κ_s)^{min(1, i/(n_κ−1))}
+// (κ_e < κ_s anneals downward: with max_accepted_iterations = 1, an MPC step tries the stiffest
+// model first and a smoother one only after a rejected step).
 #pragma once
 
 #include <Eigen/Core>
@@ -51,10 +54,11 @@ namespace contactplan::plan {
 struct TrajoptOptions {
   int horizon = 10;  // T knots (steps of the task's h).
   LocalModelKind model = LocalModelKind::kMotionSet;
-  int max_iterations = 20;         // Trust-region iterations (each one conic solve).
-  double time_limit_s = 30.0;      // Wall time of one Solve.
-  double trust_radius = 0.05;      // Initial ε on each ‖δu_t‖ [rad or m].
-  double min_trust_radius = 1e-4;  // Below this the method stops (kTrustRegionCollapsed).
+  int max_iterations = 20;          // Trust-region iterations (each one conic solve).
+  int max_accepted_iterations = 0;  // Stop after this many accepted steps (0: no limit).
+  double time_limit_s = 30.0;       // Wall time of one Solve.
+  double trust_radius = 0.05;       // Initial ε on each ‖δu_t‖ [rad or m].
+  double min_trust_radius = 1e-4;   // Below this the method stops (kTrustRegionCollapsed).
   double max_trust_radius = 0.5;
   double accept_ratio = 0.1;   // ρ needed to accept a step.
   double shrink_ratio = 0.25;  // ρ below this shrinks ε.
@@ -83,7 +87,7 @@ void CheckTrajoptOptions(const TrajoptOptions& options);
 
 enum class TrajoptStatus {
   kConverged,             // J ≤ cost_tolerance or the predicted decrease fell below tolerance.
-  kMaxIterations,         // max_iterations reached.
+  kMaxIterations,         // max_iterations, or max_accepted_iterations accepted steps, reached.
   kTimeLimit,             // time_limit_s reached.
   kTrustRegionCollapsed,  // ε < min_trust_radius after rejected steps.
   kRolloutFailed,         // The initial rollout did not solve (the result holds its prefix).

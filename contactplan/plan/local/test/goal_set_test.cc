@@ -93,17 +93,22 @@ TEST(GoalSet, GoalsDependOnSeedAndIndexOnly) {
 
 TEST(GoalSet, TaskOverridesApplyBeforeTheGoal) {
   const GoalSet set = ParseGoalSet(SourceDir() + "/tasks/goals/allegro_hand_ball_tilted.yaml");
-  ASSERT_EQ(set.task_overrides.size(), 4u);
+  ASSERT_EQ(set.task_overrides.size(), 3u);
   const auto model = model::Model::Load(Task(set));
   // 10 m/s² at 15° from the palm normal (world +z) toward the fingers (world +x).
   EXPECT_NEAR(model->gravity().norm(), 10.0, 1e-12);
   EXPECT_NEAR(std::atan2(model->gravity().x(), -model->gravity().z()), 15.0 * kPi / 180.0, 1e-12);
-  // The set's planner options replace the task's.
+  // The set's planner options replace the task's; the others are the task's.
   const MpcOptions mpc = ParsePlannerOptions(model->task()).mpc;
-  EXPECT_EQ(mpc.trajopt.kappa_end, 20000.0);
-  EXPECT_EQ(mpc.trajopt.max_iterations, 3);
-  EXPECT_EQ(mpc.trajopt.accept_ratio, 0.01);
   const model::TaskSpec base = model::ParseTaskFile(set.task_file);
+  const MpcOptions task_mpc = ParsePlannerOptions(base).mpc;
+  EXPECT_EQ(mpc.trajopt.kappa_start, 20000.0);
+  EXPECT_NE(task_mpc.trajopt.kappa_start, 20000.0);
+  EXPECT_EQ(mpc.trajopt.accept_ratio, 0.01);
+  EXPECT_NE(task_mpc.trajopt.accept_ratio, 0.01);
+  EXPECT_EQ(mpc.trajopt.kappa_end, task_mpc.trajopt.kappa_end);
+  EXPECT_EQ(mpc.trajopt.max_iterations, task_mpc.trajopt.max_iterations);
+  EXPECT_EQ(mpc.trajopt.max_accepted_iterations, task_mpc.trajopt.max_accepted_iterations);
   EXPECT_EQ(base.name, model->task().name);
 }
 

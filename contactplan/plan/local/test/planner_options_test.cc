@@ -67,6 +67,7 @@ TEST(PlannerOptions, ValuesOutOfRangeNameTheOptionAndItsLine) {
       {"horizon: 0", "planner.horizon"},
       {"steps: 0", "planner.steps"},
       {"iterations_per_step: 0", "planner.iterations_per_step"},
+      {"accepted_per_step: -1", "planner.accepted_per_step"},
       {"solver_tolerance: 2", "planner.solver_tolerance"},
       {"bogus: 1", "planner.bogus"},
       {"model: taylor", "planner.model"},
@@ -95,11 +96,15 @@ TEST(PlannerOptions, OverriddenOptionsNameTheSetOption) {
 
 TEST(PlannerOptions, AcceptedValuesReachTheOptions) {
   const PlannerOptions options = ParsePlannerOptions(model::ParseTaskText(
-      PusherTaskText("planner:\n  accept_ratio: 0.01\n  iterations_per_step: 2"),
+      PusherTaskText(
+          "planner:\n  accept_ratio: 0.01\n  iterations_per_step: 2\n  accepted_per_step: 1"),
       PusherTaskFile()));
   EXPECT_EQ(options.mpc.trajopt.accept_ratio, 0.01);
   EXPECT_EQ(options.trajopt.accept_ratio, 0.01);
   EXPECT_EQ(options.mpc.trajopt.max_iterations, 2);
+  // accepted_per_step is MPC's: the trajopt planner runs its iterations.
+  EXPECT_EQ(options.mpc.trajopt.max_accepted_iterations, 1);
+  EXPECT_EQ(options.trajopt.max_accepted_iterations, 0);
 }
 
 }  // namespace

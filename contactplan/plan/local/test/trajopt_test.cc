@@ -124,6 +124,42 @@ TEST(Trajopt, KappaAnnealingFollowsTheGeometricSchedule) {
   }
 }
 
+// max_accepted_iterations = 1 (MPC's accepted_per_step) ends the run at the first accepted step:
+// the same iterations as an unlimited run up to that step, and its candidate's cost. κ anneals
+// downward here (1600 → 100), so the first rejected steps are retried on smoother models.
+TEST(Trajopt, AcceptedStepLimitEndsAtTheFirstAcceptedStep) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0.02]"});
+  TrajoptOptions options = FixedIterations(6);
+  options.trust_radius = 0.3;  // Large enough that the first steps are rejected.
+  options.kappa_start = 1600;
+  options.kappa_end = 100;
+  const TrajoptResult unlimited =
+      TrajectoryOptimizer(model, options).Solve(model->q_start(), model->u_start(), {});
+  size_t first = 0;
+  while (first < unlimited.iterations.size() && !unlimited.iterations[first].accepted) ++first;
+  ASSERT_LT(first + 1, unlimited.iterations.size()) << "no accepted step before the last iteration";
+  ASSERT_GT(first, 0u) << "the first step was accepted: no retry to compare";
+
+  options.max_accepted_iterations = 1;
+  const TrajoptResult limited =
+      TrajectoryOptimizer(model, options).Solve(model->q_start(), model->u_start(), {});
+  ASSERT_EQ(limited.iterations.size(), first + 1) << limited.summary();
+  for (size_t i = 0; i <= first; ++i) {
+    EXPECT_EQ(limited.iterations[i].kappa, unlimited.iterations[i].kappa) << "iteration " << i;
+    EXPECT_EQ(limited.iterations[i].accepted, unlimited.iterations[i].accepted)
+        << "iteration " << i;
+    EXPECT_EQ(limited.iterations[i].candidate_cost, unlimited.iterations[i].candidate_cost)
+        << "iteration " << i;
+  }
+  EXPECT_EQ(limited.status, TrajoptStatus::kMaxIterations);
+  EXPECT_EQ(limited.cost, unlimited.iterations[first].candidate_cost);
+  EXPECT_LT(limited.cost, limited.initial_cost);
+  // The reported cost is that of the returned inputs.
+  TrajectoryOptimizer check(model, options);
+  const sim::RolloutResult rollout = check.Rollout(model->q_start(), limited.u);
+  EXPECT_NEAR(check.Cost(rollout.q, rollout.u, model->u_start()), limited.cost, 1e-12);
+}
+
 // The rollouts (the true cost) follow the task's step: in exact mode, the exact SOCP step, while
 // the motion-set models are smoothed.
 TEST(Trajopt, RolloutsFollowTheTasksExactStep) {

@@ -217,7 +217,9 @@ struct ConicSolver::Impl {
   std::chrono::steady_clock::time_point start_time;
 
   ConeSet cones;
+  // Kept across Setup calls of the same method, so that a new Analyze reuses its workspaces.
   std::unique_ptr<KktSolver> kkt;
+  KktMethod kkt_method = KktMethod::kAuto;            // The method kkt was made for.
   NormalKkt* normal_kkt = nullptr;                    // kkt on the infeasible method's path.
   Eigen::VectorXd pcg_r, pcg_p, pcg_q, pcg_w, pcg_m;  // SchurPcg work.
   KktRegularization reg;
@@ -382,19 +384,21 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
   dense = method == KktMethod::kDense;
   infeasible_ipm =
       method == KktMethod::kNormalEquations && Phat.nonZeros() == 0 && cones.zero_rows() == 0;
-  normal_kkt = nullptr;
-  if (dense) {
-    kkt = std::make_unique<DenseKkt>();
-    Pd.setZero(n, n);
-    Ad.setZero(m, n);
-  } else {
-    if (method == KktMethod::kNormalEquations) {
-      auto normal = std::make_unique<NormalKkt>();
-      normal_kkt = infeasible_ipm ? normal.get() : nullptr;
-      kkt = std::move(normal);
+  if (kkt == nullptr || kkt_method != method) {
+    if (dense) {
+      kkt = std::make_unique<DenseKkt>();
+    } else if (method == KktMethod::kNormalEquations) {
+      kkt = std::make_unique<NormalKkt>();
     } else {
       kkt = std::make_unique<SparseKkt>();
     }
+    kkt_method = method;
+  }
+  normal_kkt = infeasible_ipm ? static_cast<NormalKkt*>(kkt.get()) : nullptr;
+  if (dense) {
+    Pd.setZero(n, n);
+    Ad.setZero(m, n);
+  } else {
     Pd.resize(0, 0);
     Ad.resize(0, 0);
   }

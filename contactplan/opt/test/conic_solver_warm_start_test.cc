@@ -35,6 +35,35 @@ TEST(ConicSolverReuse, UpdateDataMatchesAFreshSetup) {
   }
 }
 
+// Setup on a solver that was set up and solved before (it keeps its KKT workspace when the method
+// is unchanged) gives what a fresh solver gives, for a new structure and across methods.
+TEST(ConicSolverReuse, SetupOfANewStructureMatchesAFreshSolver) {
+  const ConicProblem problems[] = {testing::RandomCqdcProblem(22, 20, 3),
+                                   testing::RandomCqdcProblem(30, 12, 4),
+                                   testing::RandomCqdcProblem(22, 20, 5), testing::SmallLp()};
+  for (KktMethod method : {KktMethod::kDense, KktMethod::kSparse}) {
+    ConicSolver reused;
+    SolverOptions o;
+    o.kkt_method = method;
+    for (const ConicProblem& pr : problems) {
+      reused.Setup(pr, o);
+      const SolveResult& r = reused.Solve();
+      const SolveResult fresh = Solve(pr, o);
+      ASSERT_EQ(r.status, fresh.status);
+      EXPECT_EQ(r.iterations, fresh.iterations);
+      EXPECT_LE((r.x - fresh.x).lpNorm<Eigen::Infinity>(), 1e-14);
+      EXPECT_LE((r.y - fresh.y).lpNorm<Eigen::Infinity>(), 1e-14);
+    }
+    // The other method on the same solver: a new KKT solver.
+    o.kkt_method = method == KktMethod::kDense ? KktMethod::kSparse : KktMethod::kDense;
+    reused.Setup(problems[0], o);
+    const SolveResult& r = reused.Solve();
+    const SolveResult fresh = Solve(problems[0], o);
+    EXPECT_EQ(r.iterations, fresh.iterations);
+    EXPECT_LE((r.x - fresh.x).lpNorm<Eigen::Infinity>(), 1e-14);
+  }
+}
+
 TEST(ConicSolverReuse, WarmStartGivesTheSameAnswerInFewerIterations) {
   int cold_total = 0, warm_total = 0;
   for (unsigned seed = 1; seed <= 5; ++seed) {

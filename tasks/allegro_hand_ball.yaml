@@ -10,10 +10,10 @@
 # 100 pushes the resting ball off the palm under hold-still inputs). Each MPC step takes one
 # accepted trust-region step: first on motion-set models smoothed at kappa 6000, and only when that
 # step is rejected on models at kappa 100, whose force at a distance moves fingertips that are
-# short of the ball. Against the published iterative-MPC schedule (kappa 200 -> 6000 over 6
-# iterations per step, REFERENCES.md §1), on 60 goals (seeds 0, 1) in MuJoCo: 6 reached against 6,
-# median MPC step 24-32 ms against 83-86 ms (docs/architecture.md, "What limits the local
-# planner").
+# short of the ball; the subproblems are solved to 1e-5 rather than 1e-8. Against the published
+# iterative-MPC schedule (kappa 200 -> 6000 over 6 iterations per step, REFERENCES.md §1), on 60
+# goals (seeds 0, 1) in MuJoCo: 6 reached against 6, median MPC step 19-27 ms against 83-86 ms
+# (docs/architecture.md, "What limits the local planner").
 name: allegro_hand_ball
 model: ../models/allegro_hand_ball.xml
 robot:
@@ -48,4 +48,5 @@ planner:
   kappa_end: 100
   iterations_per_step: 2
   accepted_per_step: 1
+  solver_tolerance: 1e-5
 seed: 0

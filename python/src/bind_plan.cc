@@ -145,7 +145,6 @@ void BindPlan(py::module_& m) {
       [](const py::object& task, const std::string& planner, const py::object& local_model,
          const py::object& plant, double settle_time) {
         std::shared_ptr<const model::Model> shared = ModelOf(task, "task");
-        sim::CheckSettleTime(settle_time, "settle_time");
         plan::LocalPlanOptions options;
         options.planner = plan::ParsePlannerKind(planner, "planner");
         options.planner_options = plan::ParsePlannerOptions(shared->task());

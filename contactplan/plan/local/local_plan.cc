@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "contactplan/io/error.h"
+#include "contactplan/sim/mujoco_plant.h"
 
 namespace contactplan::plan {
 
@@ -31,7 +32,7 @@ std::vector<std::pair<int, const TrajoptIteration*>> LocalPlan::Iterations() con
 
 LocalPlan PlanLocally(std::shared_ptr<const model::Model> model, const LocalPlanOptions& options,
                       const LocalPlanProgress& progress) {
-  if (!(options.settle_time_s >= 0)) throw io::InputError("", "settle_time", "a time >= 0");
+  sim::CheckSettleTime(options.settle_time_s, "settle_time");
   const Eigen::VectorXd q0 = model->q_start();
   if (options.planner == PlannerKind::kTrajopt) {
     TrajectoryOptimizer optimizer(model, options.planner_options.trajopt);

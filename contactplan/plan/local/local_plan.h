@@ -61,8 +61,9 @@ struct LocalPlan {
 using LocalPlanProgress = std::function<void(int index, double cost, const PoseError* error)>;
 
 // Plans from the task's start and validates in MuJoCo. Throws io::InputError for a task without a
-// usable goal or options out of range; a planner that fails returns its status (validation then
-// runs on whatever inputs it produced).
+// usable goal or options out of range (settle_time_s as sim::CheckSettleTime, field
+// "settle_time"); a planner that fails returns its status (validation then runs on whatever inputs
+// it produced).
 LocalPlan PlanLocally(std::shared_ptr<const model::Model> model, const LocalPlanOptions& options,
                       const LocalPlanProgress& progress = {});
 

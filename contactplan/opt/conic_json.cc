@@ -241,19 +241,17 @@ json ParseDocument(const std::string& text, const std::string& file) {
   return root;
 }
 
-// Line of the key or value at `path` in `text`; for a missing key, that of the closest enclosing
-// value that exists; for the whole document, the line where its value starts.
+// Line of the key or value at `path` in valid JSON `text`; for a missing key, that of the closest
+// enclosing value that exists; for the whole document (the empty path, which the first event
+// matches), the line where its value starts.
 int LocateLine(const std::string& text, const std::string& file, Path path) {
-  for (; !path.empty(); path.pop_back()) {
+  for (;; path.pop_back()) {
     const char* cursor = text.data();
     TrackingSax sax(text, file, &cursor, nullptr, &path);
     json::sax_parse(CountingIterator(text.data(), &cursor),
                     CountingIterator(text.data() + text.size(), &cursor), &sax);
-    if (sax.target_line() >= 0) return sax.target_line();
+    if (sax.target_line() >= 0 || path.empty()) return sax.target_line();
   }
-  const size_t start = text.find_first_not_of(" \t\r\n");
-  const size_t end = start == std::string::npos ? text.size() : start;
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + end, '\n'));
 }
 
 std::string Describe(const json& value) {

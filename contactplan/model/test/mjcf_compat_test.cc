@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
 
 namespace contactplan::model {
@@ -88,11 +89,6 @@ const std::string kTetMeshScene =
     "  <worldbody><geom type=\"mesh\" mesh=\"tet\"/></worldbody>\n"
     "</mujoco>\n";
 
-std::string ReadAll(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
-
 // Expects LoadMujocoModel(path) to throw an InputError at `line` whose message names `what`.
 void ExpectRejected(const std::string& path, int line, const std::string& what) {
   try {
@@ -152,9 +148,7 @@ TEST_F(MjcfCompat, IncludedImplicitFastFileLoads) {
   EXPECT_EQ(m->ngeom, 2);
   mj_deleteModel(m);
   // The mapping works on a temporary mirror: the user's files are unchanged.
-  std::ifstream in(dir_ / "robot.xml");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("implicitfast"), std::string::npos);
+  EXPECT_NE(io::ReadFile((dir_ / "robot.xml").string()).find("implicitfast"), std::string::npos);
 }
 
 TEST_F(MjcfCompat, DampratioInAnIncludedFileNamesThatFile) {
@@ -226,7 +220,7 @@ TEST_F(MjcfCompat, MappedIncludeOutsideTheModelDirectoryLeavesTheUserFileUntouch
   EXPECT_EQ(after.st_ino, before.st_ino);
   EXPECT_EQ(after.st_mtim.tv_sec, before.st_mtim.tv_sec);
   EXPECT_EQ(after.st_mtim.tv_nsec, before.st_mtim.tv_nsec);
-  EXPECT_EQ(ReadAll(opt), opt_text);
+  EXPECT_EQ(io::ReadFile(opt), opt_text);
   ExpectNoTemporaryFiles();
 }
 

@@ -43,8 +43,7 @@ TEST(ConicSolverReuse, SetupOfANewStructureMatchesAFreshSolver) {
                                    testing::RandomCqdcProblem(22, 20, 5), testing::SmallLp()};
   for (KktMethod method : {KktMethod::kDense, KktMethod::kSparse}) {
     ConicSolver reused;
-    SolverOptions o;
-    o.kkt_method = method;
+    SolverOptions o = testing::WithKkt(method);
     for (const ConicProblem& pr : problems) {
       reused.Setup(pr, o);
       const SolveResult& r = reused.Solve();

@@ -91,7 +91,6 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   }
   t.solver.tol_gap_abs = t.solver.tol_gap_rel = t.solver.tol_feas = solver_tolerance;
   if (iterations_per_step < 1) reader.Fail("iterations_per_step", "an integer >= 1");
-  if (accepted_per_step < 0) reader.Fail("accepted_per_step", "an integer >= 0 (0: no limit)");
   t.randomized.samples = task.sim.randomized_samples;
   t.randomized.sigma = task.sim.randomized_sigma;
   t.randomized.seed = static_cast<uint64_t>(task.seed);

@@ -21,9 +21,12 @@
 #include <utility>
 #include <vector>
 
+#include "apps/cli_common.h"
 #include "contactplan/io/atomic_file.h"
 #include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
+#include "contactplan/io/json_eigen.h"
+#include "contactplan/io/temporary_directory.h"
 #include "contactplan/opt/conic_json.h"
 #include "contactplan/opt/conic_solver.h"
 #include "contactplan/opt/sdpa_format.h"
@@ -142,13 +145,7 @@ std::map<std::string, Published> PublishedValues(const std::string& dir) {
     if (value == "primal infeasible" || value == "dual infeasible") {
       published.status = value == "primal infeasible" ? "primal_infeasible" : "dual_infeasible";
     } else {
-      size_t used = 0;
-      try {
-        published.objective = std::stod(value, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != value.size() || !std::isfinite(published.objective)) {
+      if (!ParseFiniteNumber(value, &published.objective)) {
         throw io::InputError(path, "optimal_objective",
                              "a finite number, 'primal infeasible' or 'dual infeasible' for " +
                                  name + ", got '" + value + "'",
@@ -160,24 +157,6 @@ std::map<std::string, Published> PublishedValues(const std::string& dir) {
   }
   return values;
 }
-
-// A temporary directory, removed when the benchmark ends, by return or by exception.
-class TemporaryDirectory {
- public:
-  explicit TemporaryDirectory(std::filesystem::path path) : path_(std::move(path)) {
-    std::filesystem::create_directories(path_);
-  }
-  ~TemporaryDirectory() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TemporaryDirectory(const TemporaryDirectory&) = delete;
-  TemporaryDirectory& operator=(const TemporaryDirectory&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 std::vector<Row> BenchSdplib(const ConicBenchOptions& options,
                              const std::map<std::string, Published>& published,
@@ -430,24 +409,20 @@ std::vector<Row> BenchSocp(const ConicBenchOptions& options, const std::filesyst
   return rows;
 }
 
-nlohmann::json NumberOrNull(double value) {
-  return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(nullptr);
-}
-
 nlohmann::json RowsToJson(const std::vector<Row>& rows) {
   nlohmann::json list = nlohmann::json::array();
   for (const Row& row : rows) {
     list.push_back({{"problem", row.problem},
-                    {"ours_s", NumberOrNull(row.ours_s)},
-                    {"ours_warm_s", NumberOrNull(row.ours_warm_s)},
-                    {"peer_s", NumberOrNull(row.peer_s)},
-                    {"peer_elapsed_s", NumberOrNull(row.peer_elapsed_s)},
-                    {"ratio", NumberOrNull(row.ours_s / row.peer_s)},
+                    {"ours_s", io::NumberOrNull(row.ours_s)},
+                    {"ours_warm_s", io::NumberOrNull(row.ours_warm_s)},
+                    {"peer_s", io::NumberOrNull(row.peer_s)},
+                    {"peer_elapsed_s", io::NumberOrNull(row.peer_elapsed_s)},
+                    {"ratio", io::NumberOrNull(row.ours_s / row.peer_s)},
                     {"expected_status", row.expected_status},
                     {"ours_status", row.ours_status},
                     {"peer_status", row.peer_status},
-                    {"ours_error", NumberOrNull(row.ours_error)},
-                    {"peer_error", NumberOrNull(row.peer_error)}});
+                    {"ours_error", io::NumberOrNull(row.ours_error)},
+                    {"peer_error", io::NumberOrNull(row.peer_error)}});
   }
   return list;
 }
@@ -485,8 +460,7 @@ int RunConicBench(const ConicBenchOptions& options) {
   std::vector<Row> sdplib, socp;
   bool peer_failed = false;
   {
-    const TemporaryDirectory tmp(std::filesystem::temp_directory_path() /
-                                 ("contactplan_bench_conic_" + std::to_string(::getpid())));
+    const io::TemporaryDirectory tmp("contactplan_bench_conic_");
     sdplib = BenchSdplib(options, published, tmp.path(), &peer_failed);
     socp = BenchSocp(options, tmp.path(), &peer_failed);
   }
@@ -499,14 +473,14 @@ int RunConicBench(const ConicBenchOptions& options) {
           {"peer_time", "csdp process wall time (reads, solves, writes the solution)"},
           {"error", "|objective − published| / max(1, |published|); hinf12 against CSDP"},
           {"rows", RowsToJson(sdplib)},
-          {"geomean_ratio", NumberOrNull(GeometricMeanRatio(sdplib))}}},
+          {"geomean_ratio", io::NumberOrNull(GeometricMeanRatio(sdplib))}}},
         {"socp",
          {{"peer", "cvxopt"},
           {"ours_time", "median of Setup + Solve (ours_warm_s: UpdateData + Solve)"},
           {"peer_time", "median of one coneqp call (tolerance 1e-8)"},
           {"error", "|ours − cvxopt| / max(1, |cvxopt|)"},
           {"rows", RowsToJson(socp)},
-          {"geomean_ratio", NumberOrNull(GeometricMeanRatio(socp))}}}};
+          {"geomean_ratio", io::NumberOrNull(GeometricMeanRatio(socp))}}}};
     std::cout << j.dump(2) << "\n";
   } else {
     PrintTable("SDPLIB vs CSDP (ours: read + solve; csdp: process wall time)", "csdp", sdplib);

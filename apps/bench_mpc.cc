@@ -1,7 +1,6 @@
 #include "apps/bench_mpc.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iomanip>
@@ -10,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/cli_common.h"
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 #include "contactplan/plan/local/goal_set.h"
 #include "contactplan/plan/local/local_plan.h"
@@ -58,7 +58,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
   for (plan::LocalModelKind kind : kinds) {
     std::vector<double> position, orientation, step_ms;
     int successes = 0, plant_successes = 0;
-    const auto start = std::chrono::steady_clock::now();
+    const io::Clock::time_point start = io::Clock::now();
     for (int i = 0; i < options.goals; ++i) {
       std::vector<std::string> overrides = task_overrides;
       overrides.insert(overrides.end(), goals[static_cast<size_t>(i)].begin(),
@@ -81,8 +81,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
       plant_successes += reached ? 1 : 0;
       position.push_back(validation.error.position_m);
       orientation.push_back(validation.error.orientation_deg);
-      const double elapsed =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double elapsed = io::SecondsSince(start);
       std::cerr << "bench mpc " << plan::ToString(kind) << ": goal " << i + 1 << "/"
                 << options.goals << " " << (validation.success ? "success" : "failure") << " ("
                 << validation.error.position_m << " m, " << validation.error.orientation_deg

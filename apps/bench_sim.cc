@@ -1,7 +1,6 @@
 #include "apps/bench_sim.h"
 
 #include <algorithm>
-#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <iomanip>
@@ -9,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "contactplan/contact/contact_query.h"
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 #include "contactplan/sim/cqdc.h"
 #include "contactplan/sim/randomized.h"
@@ -25,14 +25,11 @@ struct Timing {
 Timing Measure(const std::function<void()>& call, double seconds, int min_runs) {
   call();
   std::vector<double> samples;
-  const auto start = std::chrono::steady_clock::now();
-  while (static_cast<int>(samples.size()) < min_runs ||
-         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() <
-             seconds) {
-    const auto t0 = std::chrono::steady_clock::now();
+  const io::Clock::time_point start = io::Clock::now();
+  while (static_cast<int>(samples.size()) < min_runs || io::SecondsSince(start) < seconds) {
+    const io::Clock::time_point t0 = io::Clock::now();
     call();
-    samples.push_back(
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    samples.push_back(1e6 * io::SecondsSince(t0));
     if (samples.size() >= 200000) break;
   }
   std::sort(samples.begin(), samples.end());

@@ -1,5 +1,6 @@
 #include "apps/cli_common.h"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <sstream>
@@ -22,21 +23,21 @@ std::shared_ptr<const model::Model> LoadTaskModel(const TaskArgs& args) {
 
 namespace {
 
-// Splits on spaces, tabs and commas; returns false when a token is not a finite number.
-bool SplitNumbers(const std::string& text, std::vector<double>* values, std::string* bad_token) {
-  std::string token;
+// The tokens of `text` separated by spaces, tabs and commas (a '\r' counts as a space).
+std::vector<std::string> Tokens(const std::string& text) {
   std::string normalized = text;
   for (char& c : normalized) c = (c == ',' || c == '\t' || c == '\r') ? ' ' : c;
-  std::istringstream tokens(normalized);
-  while (tokens >> token) {
-    size_t used = 0;
+  std::istringstream stream(normalized);
+  std::vector<std::string> tokens;
+  for (std::string token; stream >> token;) tokens.push_back(token);
+  return tokens;
+}
+
+// Returns false when a token is not a finite number (*bad_token receives it).
+bool SplitNumbers(const std::string& text, std::vector<double>* values, std::string* bad_token) {
+  for (const std::string& token : Tokens(text)) {
     double value = 0.0;
-    try {
-      value = std::stod(token, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != token.size() || !std::isfinite(value)) {
+    if (!ParseFiniteNumber(token, &value)) {
       *bad_token = token;
       return false;
     }
@@ -60,18 +61,21 @@ bool StartsLikeNumber(const std::string& token) {
 // A header line: it has tokens and none starts like a number ("u0, u1"; a line with "nan",
 // "0.1x" or "1e999" is a data row with a bad entry).
 bool IsHeader(const std::string& text) {
-  std::string normalized = text;
-  for (char& c : normalized) c = (c == ',' || c == '\t' || c == '\r') ? ' ' : c;
-  std::istringstream tokens(normalized);
-  std::string token;
-  int count = 0;
-  for (; tokens >> token; ++count) {
-    if (StartsLikeNumber(token)) return false;
-  }
-  return count > 0;
+  const std::vector<std::string> tokens = Tokens(text);
+  return !tokens.empty() && std::none_of(tokens.begin(), tokens.end(), StartsLikeNumber);
 }
 
 }  // namespace
+
+bool ParseFiniteNumber(const std::string& token, double* value) {
+  size_t used = 0;
+  try {
+    *value = std::stod(token, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == token.size() && std::isfinite(*value);
+}
 
 Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size) {
   std::vector<double> values;

@@ -30,6 +30,9 @@ void AddTaskOptions(CLI::App* command, TaskArgs* args);
 // Parses the task with its overrides and loads its model (throws io::InputError).
 std::shared_ptr<const model::Model> LoadTaskModel(const TaskArgs& args);
 
+// Whether the whole of `token` is one finite number (std::stod); *value receives it.
+bool ParseFiniteNumber(const std::string& token, double* value);
+
 // Parses numbers separated by spaces or commas ("0.1, 0 0.2"); throws io::InputError(field) for a
 // token that is not a finite number or, when expected_size ≥ 0, for the wrong count.
 Eigen::VectorXd ParseVector(const std::string& text, const std::string& field, int expected_size);

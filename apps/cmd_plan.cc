@@ -1,7 +1,6 @@
 #include "apps/cmd_plan.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -17,6 +16,7 @@
 #include "apps/plots.h"
 #include "apps/view_page.h"
 #include "contactplan/io/atomic_file.h"
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 #include "contactplan/io/json_eigen.h"
 #include "contactplan/model/scene_export.h"
@@ -40,15 +40,14 @@ struct PlanArgs {
   bool no_plots = false;
 };
 
-using Clock = std::chrono::steady_clock;
+using io::Clock;
+using io::SecondsSince;
 
 nlohmann::json IterationJson(const plan::TrajoptIteration& it) {
   return {{"cost", it.cost},
-          {"predicted_cost",
-           std::isfinite(it.predicted_cost) ? nlohmann::json(it.predicted_cost) : nlohmann::json()},
-          {"candidate_cost",
-           std::isfinite(it.candidate_cost) ? nlohmann::json(it.candidate_cost) : nlohmann::json()},
-          {"ratio", std::isfinite(it.ratio) ? nlohmann::json(it.ratio) : nlohmann::json()},
+          {"predicted_cost", io::NumberOrNull(it.predicted_cost)},
+          {"candidate_cost", io::NumberOrNull(it.candidate_cost)},
+          {"ratio", io::NumberOrNull(it.ratio)},
           {"trust_radius", it.trust_radius},
           {"kappa", it.kappa},
           {"accepted", it.accepted},
@@ -176,7 +175,6 @@ nlohmann::json ErrorSeries(const plan::ObjectGoal& goal, const std::vector<Eigen
 
 int RunPlan(const PlanArgs& args) {
   const Clock::time_point start = Clock::now();
-  auto elapsed = [&]() { return std::chrono::duration<double>(Clock::now() - start).count(); };
   plan::LocalPlanOptions options;
   options.planner = plan::ParsePlannerKind(args.planner, "--planner");
   TaskArgs task_args = args.task;
@@ -195,7 +193,7 @@ int RunPlan(const PlanArgs& args) {
   const std::string what = options.planner == plan::PlannerKind::kMpc ? "step" : "iteration";
   const plan::LocalPlan local =
       plan::PlanLocally(model, options, [&](int index, double cost, const plan::PoseError* error) {
-        const double seconds = elapsed();
+        const double seconds = SecondsSince(start);
         if (seconds < 1.0) return;
         std::cerr << "contactplan plan: " << what << " " << index << "  cost " << cost;
         if (error != nullptr) {
@@ -291,8 +289,9 @@ int RunPlan(const PlanArgs& args) {
                           {"position_tolerance_m", goal->position_tolerance_m()},
                           {"orientation_tolerance_deg", goal->orientation_tolerance_deg()},
                           {"settle_time_s", validation.settle_time_s}};
-  result["timings"] = {
-      {"planning_s", planning_s}, {"validation_s", validation.wall_time_s}, {"total_s", elapsed()}};
+  result["timings"] = {{"planning_s", planning_s},
+                       {"validation_s", validation.wall_time_s},
+                       {"total_s", SecondsSince(start)}};
 
   std::vector<std::string> written;
   if (!args.out.empty()) {

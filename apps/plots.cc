@@ -13,34 +13,13 @@
 #include <string>
 
 #include "contactplan/io/atomic_file.h"
+#include "contactplan/io/temporary_directory.h"
 
 namespace contactplan::cli {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-// A fresh directory under the system's temporary directory, removed on destruction.
-class TemporaryDirectory {
- public:
-  TemporaryDirectory() {
-    std::string pattern = (fs::temp_directory_path() / "contactplan_plots_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr) {
-      throw std::runtime_error("cannot create a temporary directory " + pattern);
-    }
-    path_ = pattern;
-  }
-  ~TemporaryDirectory() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TemporaryDirectory(const TemporaryDirectory&) = delete;
-  TemporaryDirectory& operator=(const TemporaryDirectory&) = delete;
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 // A number for a data file; gnuplot skips "NaN" points (JSON null: a non-finite value).
 std::string Number(const json& value) {
@@ -128,7 +107,7 @@ void RunGnuplot(const fs::path& dir, const fs::path& script) {
 }  // namespace
 
 std::vector<std::string> WritePlots(const json& result, const std::string& dir) {
-  TemporaryDirectory work;
+  const io::TemporaryDirectory work("contactplan_plots_");
   const fs::path& tmp = work.path();
   const json& iterations = result.at("iterations");
   const json& object = result.at("object");

@@ -9,6 +9,8 @@
 
 namespace contactplan::io {
 
+// x, or null when x is not finite.
+nlohmann::json NumberOrNull(double x);
 nlohmann::json ToJson(const Eigen::Ref<const Eigen::VectorXd>& v);
 nlohmann::json MatrixToJson(const Eigen::Ref<const Eigen::MatrixXd>& M);
 

@@ -1,7 +1,5 @@
 #include "contactplan/model/mjcf_compat.h"
 
-#include <stdlib.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <map>
@@ -13,6 +11,7 @@
 
 #include "contactplan/io/atomic_file.h"
 #include "contactplan/io/error.h"
+#include "contactplan/io/temporary_directory.h"
 
 namespace contactplan::model {
 namespace {
@@ -198,27 +197,6 @@ class SourceTree {
   std::map<fs::path, size_t> index_;
 };
 
-// A temporary directory, removed with everything in it on destruction.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "contactplan_mjcf_XXXXXX").string();
-    if (mkdtemp(pattern.data()) == nullptr)
-      throw std::runtime_error("cannot create a temporary directory in " + pattern);
-    dir_ = pattern;
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  const fs::path& dir() const { return dir_; }
-
- private:
-  fs::path dir_;
-};
-
 // The name of the mapped copy of sources[index] inside the temporary directory.
 std::string CopyName(const std::vector<Source>& sources, size_t index) {
   return std::to_string(index) + "_" + sources[index].path.filename().string();
@@ -284,12 +262,12 @@ mjModel* LoadMujocoModel(const std::string& path, const std::string& field) {
                                   [](const Source& s) { return !s.implicitfast.empty(); });
   if (!mapped) return LoadChecked(path, path, field);
   const std::string model_dir = tree.AbsoluteModelDir();
-  const TempDir temp;
+  const io::TemporaryDirectory temp("contactplan_mjcf_");
   for (size_t i = 0; i < sources.size(); ++i) {
-    io::WriteFileAtomically((temp.dir() / CopyName(sources, i)).string(),
+    io::WriteFileAtomically((temp.path() / CopyName(sources, i)).string(),
                             MappedCopy(sources, i, model_dir, field));
   }
-  return LoadChecked((temp.dir() / CopyName(sources, 0)).string(), path, field);
+  return LoadChecked((temp.path() / CopyName(sources, 0)).string(), path, field);
 }
 
 }  // namespace contactplan::model

@@ -3,7 +3,6 @@
 #include <Eigen/LU>
 #include <Eigen/SparseLU>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -11,6 +10,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 #include "contactplan/opt/cones.h"
 #include "contactplan/opt/kkt.h"
@@ -214,7 +214,7 @@ struct ConicSolver::Impl {
   // TerminationTest: max of the relative primal and dual residuals and gap (its tolerances' units).
   double merit = kInf;
   double refine_target = 0.0;  // TerminationTest: user units of ‖Aᵀz + c‖∞ (infeasible method).
-  std::chrono::steady_clock::time_point start_time;
+  io::Clock::time_point start_time;
 
   ConeSet cones;
   // Kept across Setup calls of the same method, so that a new Analyze reuses its workspaces.
@@ -745,9 +745,7 @@ double ConicSolver::Impl::MaxStep(double alpha_max) const {
   return alpha;
 }
 
-double ConicSolver::Impl::Elapsed() const {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
-}
+double ConicSolver::Impl::Elapsed() const { return io::SecondsSince(start_time); }
 
 bool ConicSolver::Impl::TerminationTest(int iter, double alpha, SolveStatus* status) {
   ComputeResiduals();
@@ -1053,7 +1051,7 @@ void ConicSolver::Impl::DualCleanUp(double alpha_d) {
 
 const SolveResult& ConicSolver::Impl::Run(bool warm, const Eigen::VectorXd* x0,
                                           const Eigen::VectorXd* s0, const Eigen::VectorXd* y0) {
-  start_time = std::chrono::steady_clock::now();
+  start_time = io::Clock::now();
   solved = false;
   derivative_factored = false;
   if (opt.verbosity > 0) {

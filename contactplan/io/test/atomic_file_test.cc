@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "contactplan/io/error.h"
+#include "contactplan/io/temporary_directory.h"
 
 namespace contactplan::io {
 namespace {
@@ -47,6 +48,23 @@ TEST(AtomicFile, ReadingAMissingFileIsAnInputErrorNamingThePath) {
 TEST(InputErrorMessage, NamesFileLineFieldAndExpectation) {
   const InputError e("task.yaml", "robot.stiffness", "expected a positive number", 12);
   EXPECT_STREQ(e.what(), "task.yaml:12: field 'robot.stiffness': expected a positive number");
+}
+
+// A temporary directory is fresh, under the system's temporary directory, named after its prefix,
+// and removed with its contents when it goes out of scope.
+TEST(TemporaryDirectory, IsFreshAndRemovedWithItsContents) {
+  std::filesystem::path path;
+  {
+    const TemporaryDirectory a("contactplan_io_test_tmp_");
+    const TemporaryDirectory b("contactplan_io_test_tmp_");
+    path = a.path();
+    EXPECT_NE(a.path(), b.path());
+    EXPECT_TRUE(std::filesystem::is_directory(path));
+    EXPECT_EQ(path.parent_path(), std::filesystem::temp_directory_path());
+    EXPECT_EQ(path.filename().string().rfind("contactplan_io_test_tmp_", 0), 0u);
+    WriteFileAtomically((path / "sub" / "file.txt").string(), "x");
+  }
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace

@@ -21,7 +21,6 @@
 #include <unistd.h>
 
 #include <Eigen/Dense>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -33,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "contactplan/io/clock.h"
 #include "contactplan/opt/conic_solver.h"
 #include "contactplan/opt/sdpa_format.h"
 #include "contactplan/opt/test/cone_checks.h"
@@ -219,10 +219,9 @@ TEST_P(Sdplib, SolvedAndCheckedAgainstTheFileAndThePublishedOptimum) {
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
 
   const SdpaProblem sdpa = ReadSdpaFile(path);
-  const auto start = std::chrono::steady_clock::now();
+  const io::Clock::time_point start = io::Clock::now();
   const SolveResult result = Solve(sdpa.conic);
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double wall_s = io::SecondsSince(start);
   std::cout << name << ": " << result.summary() << " (wall " << wall_s << " s)\n";
   RecordProperty("solve_time_s", std::to_string(wall_s));
 

@@ -1,5 +1,6 @@
 #include "contactplan/plan/local/planner_options.h"
 
+#include <algorithm>
 #include <set>
 #include <string>
 #include <type_traits>
@@ -8,6 +9,13 @@
 
 namespace contactplan::plan {
 namespace {
+
+// The subproblem's Newton directions are refined to a relative KKT residual of this fraction of
+// `solver_tolerance` (or to the solver's own refinement_reltol where that is looser). A direction
+// error far below the tolerance leaves the iterates' progress as it is, while each refinement pass
+// costs a sparse solve and a residual: on the Allegro task (tolerance 1e-5) refining to the
+// solver's 1e-13 made the MPC step 16% longer, with the same interior-point iterations.
+constexpr double kRefinementPerTolerance = 1e-3;
 
 class Reader {
  public:
@@ -90,6 +98,8 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
     reader.Fail("solver_tolerance", "a tolerance in (0, 1)");
   }
   t.solver.tol_gap_abs = t.solver.tol_gap_rel = t.solver.tol_feas = solver_tolerance;
+  t.solver.refinement_reltol =
+      std::max(t.solver.refinement_reltol, kRefinementPerTolerance * solver_tolerance);
   if (iterations_per_step < 1) reader.Fail("iterations_per_step", "an integer >= 1");
   t.randomized.samples = task.sim.randomized_samples;
   t.randomized.sigma = task.sim.randomized_sigma;

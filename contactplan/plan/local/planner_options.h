@@ -20,7 +20,8 @@
 //     kappa_start: 0             # 0: the task's sim.kappa
 //     kappa_end: 0               # 0: kappa_start (no annealing)
 //     kappa_iterations: 0        # 0: iterations
-//     solver_tolerance: 1e-8     # conic subproblem: gap and feasibility tolerances
+//     solver_tolerance: 1e-8     # conic subproblem: gap and feasibility tolerances; its KKT
+//                                #   solves are refined to 1e-3 of this (relative residual)
 //     warm_start: true           # subproblem solves start from the previous solution
 //     steps: 40                  # MPC steps
 //     mpc_time_limit_s: 120

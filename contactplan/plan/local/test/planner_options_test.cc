@@ -107,5 +107,20 @@ TEST(PlannerOptions, AcceptedValuesReachTheOptions) {
   EXPECT_EQ(options.trajopt.max_accepted_iterations, 0);
 }
 
+TEST(PlannerOptions, SolverToleranceSetsTheTolerancesAndTheRefinementTarget) {
+  const PlannerOptions options = ParsePlannerOptions(
+      model::ParseTaskText(PusherTaskText("planner:\n  solver_tolerance: 1e-5"), PusherTaskFile()));
+  for (const opt::SolverOptions& solver : {options.trajopt.solver, options.mpc.trajopt.solver}) {
+    EXPECT_EQ(solver.tol_feas, 1e-5);
+    EXPECT_EQ(solver.tol_gap_rel, 1e-5);
+    EXPECT_EQ(solver.tol_gap_abs, 1e-5);
+    EXPECT_DOUBLE_EQ(solver.refinement_reltol, 1e-8);
+  }
+  // A tolerance so tight that 1e-3 of it is below the solver's own target keeps the solver's.
+  const PlannerOptions tight = ParsePlannerOptions(model::ParseTaskText(
+      PusherTaskText("planner:\n  solver_tolerance: 1e-12"), PusherTaskFile()));
+  EXPECT_EQ(tight.trajopt.solver.refinement_reltol, opt::SolverOptions().refinement_reltol);
+}
+
 }  // namespace
 }  // namespace contactplan::plan

@@ -12,7 +12,7 @@
 # step is rejected on models at kappa 100, whose force at a distance moves fingertips that are
 # short of the ball; the subproblems are solved to 1e-5 rather than 1e-8. Against the published
 # iterative-MPC schedule (kappa 200 -> 6000 over 6 iterations per step, REFERENCES.md §1), on 60
-# goals (seeds 0, 1) in MuJoCo: 6 reached against 6, median MPC step 19-27 ms against 83-86 ms
+# goals (seeds 0, 1) in MuJoCo: 6 reached against 6, median MPC step 18-25 ms against 83-86 ms
 # (docs/architecture.md, "What limits the local planner").
 name: allegro_hand_ball
 model: ../models/allegro_hand_ball.xml

@@ -8,10 +8,10 @@
 # models at kappa 100 after a rejection), but the stiff models at kappa 20000 (not 6000), and steps
 # accepted from a ratio of actual to predicted decrease of 0.01 (not 0.1): at 0.1, first steps that
 # did decrease the cost were rejected at ratios of 0.08-0.09. On 60 goals (seeds 0 and 1) in
-# MuJoCo 38 reached, median error 4.3° and 3.8°, median MPC step 23.6 ms, against 30, 4.9° and
-# 4.9°, 60 ms with kappa 200 -> 20000 over 3 iterations per step (subproblems solved to 1e-8), and
-# 21, 12.3° and 9.7°, 99 ms with the published schedule (docs/architecture.md, "What limits the
-# local planner").
+# MuJoCo 35 reached, median error 4.0° and 3.8°, median MPC step 20 ms (66 of 120 on seeds 0-3),
+# against 30, 4.9° and 4.9°, 60 ms with kappa 200 -> 20000 over 3 iterations per step (subproblems
+# solved to 1e-8), and 21, 12.3° and 9.7°, 99 ms with the published schedule (docs/architecture.md,
+# "What limits the local planner").
 task: ../allegro_hand_ball.yaml
 set: ["sim.gravity=[2.5881904510252074, 0, -9.659258262890683]", "planner.kappa_start=20000",
       "planner.accept_ratio=0.01"]

@@ -13,8 +13,10 @@ namespace {
 // The subproblem's Newton directions are refined to a relative KKT residual of this fraction of
 // `solver_tolerance` (or to the solver's own refinement_reltol where that is looser). A direction
 // error far below the tolerance leaves the iterates' progress as it is, while each refinement pass
-// costs a sparse solve and a residual: on the Allegro task (tolerance 1e-5) refining to the
-// solver's 1e-13 made the MPC step 16% longer, with the same interior-point iterations.
+// costs a sparse solve and a residual: on the Allegro tasks (tolerance 1e-5) refining to 1e-8
+// rather than the solver's 1e-13 made the median MPC step 10–26% shorter on the same goals, with
+// the same interior-point iterations, reaching 66 of 120 tilted goals against 67
+// (docs/architecture.md).
 constexpr double kRefinementPerTolerance = 1e-3;
 
 class Reader {

@@ -1,6 +1,7 @@
 #include "contactplan/io/temporary_directory.h"
 
-#include <cstdlib>
+#include <stdlib.h>  // mkdtemp (POSIX)
+
 #include <stdexcept>
 #include <system_error>
 

@@ -124,10 +124,10 @@ PoseError ObjectGoal::Error(const Eigen::VectorXd& q) const {
   return error;
 }
 
-bool ObjectGoal::Reached(const Eigen::VectorXd& q) const {
+bool ObjectGoal::Reached(const Eigen::VectorXd& q, double scale) const {
   const PoseError error = Error(q);
-  return error.position_m <= position_tolerance_m_ &&
-         error.orientation_deg <= orientation_tolerance_deg_;
+  return error.position_m <= scale * position_tolerance_m_ &&
+         error.orientation_deg <= scale * orientation_tolerance_deg_;
 }
 
 }  // namespace contactplan::plan

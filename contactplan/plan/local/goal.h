@@ -43,8 +43,8 @@ class ObjectGoal {
   double Cost(const Eigen::VectorXd& q) const;
 
   PoseError Error(const Eigen::VectorXd& q) const;
-  // Within the task's position and orientation tolerances.
-  bool Reached(const Eigen::VectorXd& q) const;
+  // Within `scale` times the task's position and orientation tolerances.
+  bool Reached(const Eigen::VectorXd& q, double scale = 1.0) const;
 
   const model::ObjectInfo& object() const { return *object_; }
   double position_tolerance_m() const { return position_tolerance_m_; }

@@ -53,6 +53,9 @@ void CheckMpcOptions(const MpcOptions& options) {
   if (options.goal_hold_steps < 1) {
     throw io::InputError("", "planner.goal_hold_steps", "an integer >= 1");
   }
+  if (!(options.stop_tolerance_scale > 0 && options.stop_tolerance_scale <= 1)) {
+    throw io::InputError("", "planner.stop_tolerance_scale", "a number in (0, 1]");
+  }
   if (!(std::isfinite(options.time_limit_s) && options.time_limit_s > 0)) {
     throw io::InputError("", "planner.mpc_time_limit_s", "a finite time > 0");
   }
@@ -83,7 +86,7 @@ MpcResult MpcController::Run(const Eigen::VectorXd& q0_in, const MpcProgress& pr
   if (mujoco_) mujoco_->Reset(q0);
   int held = 0;  // Consecutive observations within tolerance.
   for (int k = 0; k < options_.max_steps; ++k) {
-    held = optimizer_.goal().Reached(q) ? held + 1 : 0;
+    held = optimizer_.goal().Reached(q, options_.stop_tolerance_scale) ? held + 1 : 0;
     if (options_.stop_at_goal && held >= options_.goal_hold_steps) {
       result.status = MpcStatus::kGoalReached;
       break;
@@ -132,7 +135,7 @@ MpcResult MpcController::Run(const Eigen::VectorXd& q0_in, const MpcProgress& pr
     result.steps.push_back(std::move(step));
     if (progress) progress(k, result.steps.back(), SecondsSince(start));
   }
-  held = optimizer_.goal().Reached(q) ? held + 1 : 0;
+  held = optimizer_.goal().Reached(q, options_.stop_tolerance_scale) ? held + 1 : 0;
   if (result.status == MpcStatus::kMaxSteps && options_.stop_at_goal &&
       held >= options_.goal_hold_steps) {
     result.status = MpcStatus::kGoalReached;

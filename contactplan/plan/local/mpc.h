@@ -10,9 +10,10 @@
 // step (the planner's own model, no model mismatch) or MuJoCo's second-order dynamics
 // (sim/mujoco_plant.h), the honest check: MuJoCo runs on, step by step, and is observed at the step
 // boundaries t = k h (the observation keeps configurations, as the quasi-dynamic model does, not
-// velocities). Stops when the observed object has been within the goal's tolerances at
-// goal_hold_steps consecutive observations (so that it stays there once the last command is held),
-// after max_steps, or at the time limit.
+// velocities). Stops when the observed object has been within stop_tolerance_scale times the
+// goal's tolerances at goal_hold_steps consecutive observations (so that it stays there once the
+// last command is held), after max_steps, or at the time limit. A scale below 1 keeps regulating
+// inside the task's tolerances: stopped at their edge, the final errors pile up just below them.
 #pragma once
 
 #include <Eigen/Core>
@@ -34,11 +35,12 @@ const char* ToString(PlantKind kind);
 PlantKind ParsePlantKind(const std::string& name, const std::string& field);
 
 struct MpcOptions {
-  TrajoptOptions trajopt;       // Horizon, local model, trust region; iterations per step.
-  int max_steps = 40;           // Executed steps before kMaxSteps.
-  double time_limit_s = 120.0;  // Wall time of one Run before kTimeLimit.
-  bool stop_at_goal = true;     // Stop once the observed object is held within tolerance...
-  int goal_hold_steps = 3;      // ...at this many consecutive observations.
+  TrajoptOptions trajopt;             // Horizon, local model, trust region; iterations per step.
+  int max_steps = 40;                 // Executed steps before kMaxSteps.
+  double time_limit_s = 120.0;        // Wall time of one Run before kTimeLimit.
+  bool stop_at_goal = true;           // Stop once the observed object is held within...
+  double stop_tolerance_scale = 1.0;  // ...this fraction of the goal's tolerances (0, 1]...
+  int goal_hold_steps = 3;            // ...at this many consecutive observations.
   PlantKind plant = PlantKind::kMujoco;
   sim::PlantOptions plant_options;  // MuJoCo plant (timestep, its own wall-time cap).
 };
@@ -47,7 +49,7 @@ struct MpcOptions {
 void CheckMpcOptions(const MpcOptions& options);
 
 enum class MpcStatus {
-  kGoalReached,    // The observed object was held within the goal's tolerances.
+  kGoalReached,    // The observed object was held within the stop tolerances.
   kMaxSteps,       // max_steps executed without reaching the goal.
   kTimeLimit,      // time_limit_s reached.
   kPlantFailed,    // The plant's step did not solve or MuJoCo diverged.

@@ -93,6 +93,7 @@ PlannerOptions ParsePlannerOptions(const model::TaskSpec& task) {
   reader.Read("steps", &m.max_steps);
   reader.Read("mpc_time_limit_s", &m.time_limit_s);
   reader.Read("goal_hold_steps", &m.goal_hold_steps);
+  reader.Read("stop_tolerance_scale", &m.stop_tolerance_scale);
   std::string plant_name = ToString(m.plant);
   reader.Read("plant", &plant_name);
   reader.CheckKnown();

@@ -26,6 +26,7 @@
 //     steps: 40                  # MPC steps
 //     mpc_time_limit_s: 120
 //     goal_hold_steps: 3         # MPC stops once the goal is held this many observations
+//     stop_tolerance_scale: 1    # ...within this fraction of its tolerances, (0, 1]
 //     plant: mujoco              # mujoco | cqdc
 //
 // Randomized smoothing takes σ and the sample count from the task's sim section and its seed from

@@ -93,7 +93,7 @@ TEST(GoalSet, GoalsDependOnSeedAndIndexOnly) {
 
 TEST(GoalSet, TaskOverridesApplyBeforeTheGoal) {
   const GoalSet set = ParseGoalSet(SourceDir() + "/tasks/goals/allegro_hand_ball_tilted.yaml");
-  ASSERT_EQ(set.task_overrides.size(), 3u);
+  ASSERT_EQ(set.task_overrides.size(), 4u);
   const auto model = model::Model::Load(Task(set));
   // 10 m/s² at 15° from the palm normal (world +z) toward the fingers (world +x).
   EXPECT_NEAR(model->gravity().norm(), 10.0, 1e-12);
@@ -106,6 +106,8 @@ TEST(GoalSet, TaskOverridesApplyBeforeTheGoal) {
   EXPECT_NE(task_mpc.trajopt.kappa_start, 20000.0);
   EXPECT_EQ(mpc.trajopt.accept_ratio, 0.01);
   EXPECT_NE(task_mpc.trajopt.accept_ratio, 0.01);
+  EXPECT_EQ(mpc.max_steps, 120);
+  EXPECT_NE(task_mpc.max_steps, 120);
   EXPECT_EQ(mpc.trajopt.kappa_end, task_mpc.trajopt.kappa_end);
   EXPECT_EQ(mpc.trajopt.max_iterations, task_mpc.trajopt.max_iterations);
   EXPECT_EQ(mpc.trajopt.max_accepted_iterations, task_mpc.trajopt.max_accepted_iterations);

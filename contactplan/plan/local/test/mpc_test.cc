@@ -77,6 +77,38 @@ INSTANTIATE_TEST_SUITE_P(
                                20}),
     [](const auto& info) { return info.param.task; });
 
+TEST(Mpc, StopsOnlyOnceHeldWithinTheScaledTolerances) {
+  // A 5 cm push (tolerances 1 cm, 5 degrees), stopping at the first observation within them: at
+  // scale 1 that comes at a few millimetres, at scale 0.25 only within 2.5 mm and 1.25 degrees.
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0]"});
+  MpcOptions options = ParsePlannerOptions(model->task()).mpc;
+  options.plant = PlantKind::kCqdc;
+  options.max_steps = 30;
+  options.goal_hold_steps = 1;
+  MpcController loose(model, options);
+  const MpcResult at_tolerance = loose.Run(model->q_start());
+  options.stop_tolerance_scale = 0.25;
+  MpcController tight(model, options);
+  const MpcResult scaled = tight.Run(model->q_start());
+  const ObjectGoal& goal = tight.goal();
+  const double position_m = 0.25 * goal.position_tolerance_m();
+  const double orientation_deg = 0.25 * goal.orientation_tolerance_deg();
+  ASSERT_EQ(at_tolerance.status, MpcStatus::kGoalReached) << at_tolerance.summary();
+  EXPECT_LE(at_tolerance.final_error.position_m, goal.position_tolerance_m());
+  // The unscaled run stops outside the scaled tolerances, so the scaled test is not met for free.
+  ASSERT_TRUE(at_tolerance.final_error.position_m > position_m ||
+              at_tolerance.final_error.orientation_deg > orientation_deg)
+      << at_tolerance.summary();
+  ASSERT_EQ(scaled.status, MpcStatus::kGoalReached) << scaled.summary();
+  EXPECT_GT(scaled.u.size(), at_tolerance.u.size());
+  EXPECT_LE(scaled.final_error.position_m, position_m) << scaled.summary();
+  EXPECT_LE(scaled.final_error.orientation_deg, orientation_deg) << scaled.summary();
+  // Every earlier observation was outside the scaled tolerances (else MPC would have stopped).
+  for (size_t k = 0; k + 1 < scaled.q.size(); ++k) {
+    EXPECT_FALSE(goal.Reached(scaled.q[k], 0.25)) << "observation " << k;
+  }
+}
+
 TEST(Mpc, UnreachableGoalEndsWithStatusAndError) {
   // The pusher's joints end at x = 0.6 and the box's −x face is 0.065 m from its centre (pusher
   // radius included): the box centre can never pass x ≈ 0.665, 0.335 m short of the goal.

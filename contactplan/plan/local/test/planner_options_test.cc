@@ -66,6 +66,9 @@ TEST(PlannerOptions, ValuesOutOfRangeNameTheOptionAndItsLine) {
       {"horizon: [1]", "planner.horizon"},
       {"horizon: 0", "planner.horizon"},
       {"steps: 0", "planner.steps"},
+      {"stop_tolerance_scale: 0", "planner.stop_tolerance_scale"},
+      {"stop_tolerance_scale: 1.5", "planner.stop_tolerance_scale"},
+      {"stop_tolerance_scale: .nan", "planner.stop_tolerance_scale"},
       {"iterations_per_step: 0", "planner.iterations_per_step"},
       {"accepted_per_step: -1", "planner.accepted_per_step"},
       {"solver_tolerance: 2", "planner.solver_tolerance"},
@@ -97,8 +100,10 @@ TEST(PlannerOptions, OverriddenOptionsNameTheSetOption) {
 TEST(PlannerOptions, AcceptedValuesReachTheOptions) {
   const PlannerOptions options = ParsePlannerOptions(model::ParseTaskText(
       PusherTaskText(
-          "planner:\n  accept_ratio: 0.01\n  iterations_per_step: 2\n  accepted_per_step: 1"),
+          "planner:\n  accept_ratio: 0.01\n  iterations_per_step: 2\n  accepted_per_step: 1\n"
+          "  stop_tolerance_scale: 0.4"),
       PusherTaskFile()));
+  EXPECT_EQ(options.mpc.stop_tolerance_scale, 0.4);
   EXPECT_EQ(options.mpc.trajopt.accept_ratio, 0.01);
   EXPECT_EQ(options.trajopt.accept_ratio, 0.01);
   EXPECT_EQ(options.mpc.trajopt.max_iterations, 2);

@@ -1,5 +1,7 @@
 #include "apps/bench_mpc.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -7,8 +9,10 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <system_error>
 
 #include "apps/cli_common.h"
+#include "contactplan/io/atomic_file.h"
 #include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
 #include "contactplan/plan/local/goal_set.h"
@@ -28,6 +32,20 @@ double Quantile(std::vector<double> values, double q) {
 
 constexpr double kSettleTime = 0.5;
 
+// Throws io::InputError(--runs-out) unless `path` can take a file: not a directory, and its parent
+// directory writable (created when missing), so that a long benchmark does not fail at its end.
+void CheckRunsOut(const std::string& path) {
+  const std::filesystem::path file(path);
+  const std::filesystem::path parent =
+      file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
+  std::error_code error;
+  std::filesystem::create_directories(parent, error);
+  if (std::filesystem::is_directory(file) || !std::filesystem::is_directory(parent) ||
+      ::access(parent.c_str(), W_OK) != 0) {
+    throw io::InputError(path, "--runs-out", "a file path in a writable directory");
+  }
+}
+
 }  // namespace
 
 int RunMpcBench(const MpcBenchOptions& options) {
@@ -38,6 +56,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
                                    : options.goals_dir + "/" + options.task + ".yaml";
   const plan::GoalSet set = plan::ParseGoalSet(set_path);
   const plan::PlantKind plant = plan::ParsePlantKind(options.plant, "--plant");
+  if (!options.runs_out.empty()) CheckRunsOut(options.runs_out);
   std::vector<plan::LocalModelKind> kinds;
   for (const std::string& name : options.models) {
     kinds.push_back(plan::ParseLocalModelKind(name, "--model"));
@@ -55,6 +74,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
     goals.push_back(plan::GoalOverrides(set, *base, static_cast<uint64_t>(options.seed), i));
   }
 
+  nlohmann::json runs = nlohmann::json::array();
   for (plan::LocalModelKind kind : kinds) {
     std::vector<double> position, orientation, step_ms;
     int successes = 0, plant_successes = 0;
@@ -72,10 +92,24 @@ int RunMpcBench(const MpcBenchOptions& options) {
       plan_options.planner_options.mpc.trajopt.randomized.threads = 1;  // One core per step.
       plan_options.settle_time_s = kSettleTime;
       const plan::LocalPlan result = plan::PlanLocally(model, plan_options);
+      std::vector<double> run_step_ms;
       for (const plan::MpcStep& step : result.mpc->steps) {
-        step_ms.push_back(1e3 * step.planning_time_s);
+        run_step_ms.push_back(1e3 * step.planning_time_s);
       }
+      step_ms.insert(step_ms.end(), run_step_ms.begin(), run_step_ms.end());
       const plan::Validation& validation = result.validation;
+      const plan::PoseError start_error = result.goal.Error(model->q_start());
+      runs.push_back({{"model", plan::ToString(kind)},
+                      {"goal", i},
+                      {"goal_overrides", goals[static_cast<size_t>(i)]},
+                      {"start_position_error_m", start_error.position_m},
+                      {"start_orientation_error_deg", start_error.orientation_deg},
+                      {"success", validation.success},
+                      {"position_error_m", validation.error.position_m},
+                      {"orientation_error_deg", validation.error.orientation_deg},
+                      {"mpc_status", plan::ToString(result.mpc->status)},
+                      {"mpc_steps", result.mpc->steps.size()},
+                      {"median_step_ms", Quantile(run_step_ms, 0.5)}});
       successes += validation.success ? 1 : 0;
       const bool reached = result.mpc->status == plan::MpcStatus::kGoalReached;
       plant_successes += reached ? 1 : 0;
@@ -121,6 +155,17 @@ int RunMpcBench(const MpcBenchOptions& options) {
                 << row["p90_orientation_error_deg"].get<double>() << " deg  step "
                 << row["median_step_ms"].get<double>() << " ms" << std::endl;
     }
+  }
+  if (!options.runs_out.empty()) {
+    const nlohmann::json file = {{"task", base->task().name},
+                                 {"goal_set", std::filesystem::path(set_path).stem().string()},
+                                 {"goals", options.goals},
+                                 {"seed", options.seed},
+                                 {"plant", plan::ToString(plant)},
+                                 {"settle_time_s", kSettleTime},
+                                 {"overrides", options.overrides},
+                                 {"runs", runs}};
+    io::WriteFileAtomically(options.runs_out, file.dump(1) + "\n");
   }
   return kExitSuccess;
 }

@@ -8,6 +8,9 @@
 // on) both judge the same MuJoCo execution; with `--plant cqdc` the second tells whether the
 // planner reaches the goal in its own model, the first whether those inputs also work in MuJoCo.
 // Per goal, stderr gets the outcome and a `contactplan plan` command that repeats that run.
+// `--runs-out FILE` also writes every run (goal and model) to FILE (atomically, once all models
+// have run; docs/result-format.md, "Benchmark runs"), with the goal's distance from the start, so
+// that success can be read against how far each goal lies.
 #pragma once
 
 #include <string>
@@ -23,6 +26,7 @@ struct MpcBenchOptions {
   std::vector<std::string> models;     // Empty: all four.
   std::vector<std::string> overrides;  // --set on the task.
   std::string plant = "mujoco";        // MPC plant: mujoco or cqdc.
+  std::string runs_out;                // Empty: no per-run file.
   bool json = false;
 };
 

@@ -365,6 +365,9 @@ void RegisterPlanCommands(CLI::App* app, int* exit_code) {
   bench->add_option("--goals-dir", bench_args->goals_dir, "Directory of goal-set files")
       ->capture_default_str();
   bench->add_flag("--json", bench_args->json, "Print one JSON row per model");
+  bench->add_option("--runs-out", bench_args->runs_out,
+                    "Write every run (goal, model, start and final errors, MPC status) to FILE "
+                    "as JSON");
   bench->callback([bench_args, exit_code]() {
     *exit_code = RunCommand([&]() { return RunMpcBench(*bench_args); });
   });

@@ -160,11 +160,23 @@ TEST_F(CliPlanTest, SettleAndSeedOutOfRangeAreBadInput) {
 }
 
 TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
-  // On the CQDC plant, so that the plant and the MuJoCo verdicts are separate numbers.
+  // On the CQDC plant, so that the plant and the MuJoCo verdicts are separate numbers; --runs-out
+  // into a directory that does not exist yet.
+  const std::filesystem::path dir =
+      contactplan::cli::test::MakeTestDirectory("contactplan_cli_bench");
+  const std::filesystem::path runs_path = dir / "new" / "runs.json";
   const contactplan::cli::test::CliRun bench = contactplan::cli::test::RunCli(
       "bench mpc --task planar_hand_ball --goals 2 --seed 5 --model motion_set --plant cqdc "
-      "--json");
+      "--json --runs-out " +
+      runs_path.string());
   ASSERT_EQ(bench.exit_code, 0) << bench.output;
+  std::ifstream runs_file(runs_path);
+  const nlohmann::json runs_json = nlohmann::json::parse(runs_file, nullptr, false);
+  ASSERT_TRUE(runs_json.is_object()) << runs_path;
+  const nlohmann::json& runs = runs_json["runs"];
+  ASSERT_TRUE(runs.is_array() && runs.size() == 2u) << runs_json.dump();
+  EXPECT_EQ(runs_json["seed"], 5);
+  EXPECT_EQ(runs_json["plant"], "cqdc");
   const nlohmann::json row = FirstJsonLine(bench.output);
   ASSERT_TRUE(row.is_object()) << bench.output;
   EXPECT_EQ(row["plant"], "cqdc");
@@ -196,13 +208,34 @@ TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
   }
   ASSERT_EQ(goals.size(), 2u) << bench.output;
   int successes = 0, reached = 0;
-  for (const Goal& goal : goals) {
+  for (size_t i = 0; i < goals.size(); ++i) {
+    const Goal& goal = goals[i];
     ASSERT_FALSE(goal.repeat.empty()) << bench.output;
     const contactplan::cli::test::CliRun run =
         contactplan::cli::test::RunCli(goal.repeat + " --json");
     EXPECT_EQ(run.exit_code, goal.success ? 0 : 1) << run.output;
     const nlohmann::json result = FirstJsonLine(run.output);
     ASSERT_TRUE(result.is_object()) << run.output;
+    // The runs file agrees with the goal line and with the repeated run, whose start state and
+    // goal give the goal's distance from the start (planar ball: x, y, θ first).
+    const nlohmann::json& record = runs[i];
+    EXPECT_EQ(record["goal"], static_cast<int>(i));
+    EXPECT_EQ(record["model"], "motion_set");
+    EXPECT_EQ(record["success"].get<bool>(), goal.success);
+    EXPECT_EQ(record["mpc_status"], goal.status);
+    EXPECT_EQ(record["mpc_steps"].get<size_t>(), result["mpc_steps"].size());
+    EXPECT_DOUBLE_EQ(record["position_error_m"].get<double>(),
+                     result["validation"]["position_error_m"].get<double>());
+    EXPECT_DOUBLE_EQ(record["orientation_error_deg"].get<double>(),
+                     result["validation"]["orientation_error_deg"].get<double>());
+    const std::vector<double> q0 = result["states"][0].get<std::vector<double>>();
+    const std::vector<double> target = result["object"]["target"].get<std::vector<double>>();
+    const double pi = std::acos(-1.0);
+    const double yaw = std::remainder(target[2] - q0[2], 2.0 * pi);
+    EXPECT_NEAR(record["start_position_error_m"].get<double>(),
+                std::hypot(target[0] - q0[0], target[1] - q0[1]), 1e-12);
+    EXPECT_NEAR(record["start_orientation_error_deg"].get<double>(), std::abs(yaw) * 180.0 / pi,
+                1e-9);
     EXPECT_EQ(result["plant"], "cqdc");
     EXPECT_EQ(result["status"], goal.status);
     EXPECT_EQ(result["validation"]["success"].get<bool>(), goal.success);
@@ -216,6 +249,22 @@ TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
   }
   EXPECT_DOUBLE_EQ(row["success_rate"].get<double>(), successes / 2.0);
   EXPECT_DOUBLE_EQ(row["plant_success_rate"].get<double>(), reached / 2.0);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliBenchMpcTest, UnwritableRunsFileIsBadInputBeforeAnyRun) {
+  const std::filesystem::path dir =
+      contactplan::cli::test::MakeTestDirectory("contactplan_cli_bench");
+  const std::filesystem::path blocker = dir / "file";
+  std::ofstream(blocker) << "not a directory\n";
+  for (const std::filesystem::path& path : {dir, blocker / "runs.json"}) {
+    const contactplan::cli::test::CliRun run = contactplan::cli::test::RunCli(
+        "bench mpc --task planar_hand_ball --goals 1 --runs-out " + path.string());
+    EXPECT_EQ(run.exit_code, 2) << run.output;
+    EXPECT_NE(run.output.find("--runs-out"), std::string::npos) << run.output;
+    EXPECT_EQ(run.output.find("bench mpc motion_set: goal"), std::string::npos) << run.output;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliBenchMpcTest, UnknownPlantOrModelIsBadInput) {

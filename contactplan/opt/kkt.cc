@@ -30,7 +30,11 @@ void DenseKkt::Assemble(const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, co
   L11.diagonal().array() += delta;
   if (mi > 0) {
     cones.ScaleRowsWinvT(Ad, &G_);
-    L11.selfadjointView<Eigen::Lower>().rankUpdate(G_.transpose());
+    // Lower triangle of GᵀG column by column (one matrix-vector product each): at n ≈ 20–60
+    // faster than a rank update, whose packing dominates at these sizes.
+    for (int j = 0; j < n_; ++j) {
+      L11.col(j).tail(n_ - j).noalias() += G_.rightCols(n_ - j).transpose() * G_.col(j);
+    }
   }
   if (m0_ > 0) {
     L_.bottomLeftCorner(m0_, n_) = Ad.topRows(m0_);

@@ -16,11 +16,19 @@ namespace {
 using io::Clock;
 using io::SecondsSince;
 
+// Entries at or below kBlockFloor times the block's largest magnitude are rounding residue (such
+// as 1 − 1 + 3e-16 in a derivative): leaving them out keeps the subproblem's sparsity pattern, and
+// with it the conic solver's symbolic analysis and warm start, from changing with rounding.
+constexpr double kBlockFloor = 1e-12;
+
 void AddBlock(std::vector<Eigen::Triplet<double>>* triplets, int row, int col,
               const Eigen::MatrixXd& block, double scale) {
+  const double floor = kBlockFloor * block.cwiseAbs().maxCoeff();
   for (int j = 0; j < block.cols(); ++j) {
     for (int i = 0; i < block.rows(); ++i) {
-      if (block(i, j) != 0.0) triplets->emplace_back(row + i, col + j, scale * block(i, j));
+      if (std::abs(block(i, j)) > floor) {
+        triplets->emplace_back(row + i, col + j, scale * block(i, j));
+      }
     }
   }
 }

@@ -23,6 +23,7 @@ constexpr double kBlockFloor = 1e-12;
 
 void AddBlock(std::vector<Eigen::Triplet<double>>* triplets, int row, int col,
               const Eigen::MatrixXd& block, double scale) {
+  if (block.size() == 0) return;
   const double floor = kBlockFloor * block.cwiseAbs().maxCoeff();
   for (int j = 0; j < block.cols(); ++j) {
     for (int i = 0; i < block.rows(); ++i) {

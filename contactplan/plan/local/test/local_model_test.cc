@@ -150,6 +150,55 @@ TEST(MotionSet, ConesLeftOutAreImpliedByTheTrustRegion) {
   }
 }
 
+// Rounding residue in the local models (here 1e-16 of a block's largest entry where the model has
+// an exact zero) leaves the subproblem's sparsity pattern, and so the conic solver's structure,
+// as it was; an entry of 1e-9 of the largest is kept.
+TEST(TrajoptSubproblem, RoundingResidueLeavesTheSparsityPatternAlone) {
+  const auto model = LoadTask("planar_pusher_box", {"goal.position=[0.05, 0.01]"});
+  const ObjectGoal goal(*model);
+  Eigen::VectorXd u = model->u_start();
+  u[0] += 0.01;
+  const int T = 3;
+  const Nominal nominal = BuildNominal(model, LocalModelKind::kMotionSet, u, T);
+  TrajoptOptions options;
+  options.horizon = T;
+  const auto build = [&](const std::vector<LocalModel>& models) {
+    Eigen::SparseMatrix<double> P_cost;
+    Eigen::VectorXd c_cost;
+    return BuildTrajoptSubproblem(*model, goal, options, models, nominal.q, nominal.u,
+                                  model->u_start(), 0.05, &P_cost, &c_cost);
+  };
+  const opt::ConicProblem reference = build(nominal.models);
+  int zeros = 0;
+  std::vector<LocalModel> residue = nominal.models, small = nominal.models;
+  for (size_t t = 0; t < residue.size(); ++t) {
+    for (Eigen::MatrixXd* block : {&residue[t].A, &residue[t].B}) {
+      const double largest = block->cwiseAbs().maxCoeff();
+      for (Eigen::Index k = 0; k < block->size(); ++k) {
+        if (block->data()[k] == 0.0) {
+          block->data()[k] = 1e-16 * largest;
+          ++zeros;
+        }
+      }
+    }
+  }
+  ASSERT_GT(zeros, 0) << "the local models have no exact zeros: the test shows nothing";
+  const opt::ConicProblem with_residue = build(residue);
+  opt::ConicSolver solver;
+  solver.Setup(reference, opt::SolverOptions());
+  EXPECT_TRUE(solver.HasStructure(with_residue));
+  EXPECT_EQ(with_residue.A.nonZeros(), reference.A.nonZeros());
+
+  Eigen::MatrixXd& B = small[0].B;
+  Eigen::Index k = 0;
+  while (k < B.size() && B.data()[k] != 0.0) ++k;
+  ASSERT_LT(k, B.size()) << "B_0 has no exact zero";
+  B.data()[k] = 1e-9 * B.cwiseAbs().maxCoeff();
+  const opt::ConicProblem with_small = build(small);
+  EXPECT_EQ(with_small.A.nonZeros(), reference.A.nonZeros() + 1);
+  EXPECT_FALSE(solver.HasStructure(with_small));
+}
+
 // Fixed contact (the pusher pressing the box, smoothed Taylor: no cone constraints) with a trust
 // region too large to be active: the subproblem reduces to an unconstrained quadratic in δu.
 TEST(TrajoptSubproblem, MatchesCondensedQuadraticOnFixedContact) {

@@ -2,12 +2,9 @@
 
 #include <unistd.h>
 
-#include <algorithm>
-#include <cmath>
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
-#include <limits>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
@@ -22,26 +19,19 @@
 namespace contactplan::cli {
 namespace {
 
-// The q-quantile by the nearest-rank rule (NaN for no values).
-double Quantile(std::vector<double> values, double q) {
-  if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(values.begin(), values.end());
-  const size_t rank = static_cast<size_t>(std::ceil(q * static_cast<double>(values.size())));
-  return values[std::min(values.size() - 1, rank == 0 ? 0 : rank - 1)];
-}
-
 constexpr double kSettleTime = 0.5;
 
 // Throws io::InputError(--runs-out) unless `path` can take a file: not a directory, and its parent
-// directory writable (created when missing), so that a long benchmark does not fail at its end.
+// directory (created when missing) writable and searchable, as the temporary file and the rename
+// of io::WriteFileAtomically need, so that a long benchmark does not fail at its end.
 void CheckRunsOut(const std::string& path) {
   const std::filesystem::path file(path);
   const std::filesystem::path parent =
       file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
-  std::error_code error;
+  std::error_code error;  // A failure shows in the checks below.
   std::filesystem::create_directories(parent, error);
-  if (std::filesystem::is_directory(file) || !std::filesystem::is_directory(parent) ||
-      ::access(parent.c_str(), W_OK) != 0) {
+  if (file.filename().empty() || std::filesystem::is_directory(file, error) ||
+      !std::filesystem::is_directory(parent, error) || ::access(parent.c_str(), W_OK | X_OK) != 0) {
     throw io::InputError(path, "--runs-out", "a file path in a writable directory");
   }
 }
@@ -56,7 +46,6 @@ int RunMpcBench(const MpcBenchOptions& options) {
                                    : options.goals_dir + "/" + options.task + ".yaml";
   const plan::GoalSet set = plan::ParseGoalSet(set_path);
   const plan::PlantKind plant = plan::ParsePlantKind(options.plant, "--plant");
-  if (!options.runs_out.empty()) CheckRunsOut(options.runs_out);
   std::vector<plan::LocalModelKind> kinds;
   for (const std::string& name : options.models) {
     kinds.push_back(plan::ParseLocalModelKind(name, "--model"));
@@ -73,6 +62,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
   for (int i = 0; i < options.goals; ++i) {
     goals.push_back(plan::GoalOverrides(set, *base, static_cast<uint64_t>(options.seed), i));
   }
+  if (!options.runs_out.empty()) CheckRunsOut(options.runs_out);  // After every other check.
 
   nlohmann::json runs = nlohmann::json::array();
   for (plan::LocalModelKind kind : kinds) {
@@ -109,7 +99,7 @@ int RunMpcBench(const MpcBenchOptions& options) {
                       {"orientation_error_deg", validation.error.orientation_deg},
                       {"mpc_status", plan::ToString(result.mpc->status)},
                       {"mpc_steps", result.mpc->steps.size()},
-                      {"median_step_ms", Quantile(run_step_ms, 0.5)}});
+                      {"median_step_ms", run_step_ms.empty() ? 0.0 : Quantile(run_step_ms, 0.5)}});
       successes += validation.success ? 1 : 0;
       const bool reached = result.mpc->status == plan::MpcStatus::kGoalReached;
       plant_successes += reached ? 1 : 0;

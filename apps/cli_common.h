@@ -45,6 +45,10 @@ std::vector<Eigen::VectorXd> ReadInputsCsv(const std::string& path, int columns)
 // The `bench` command of `app` (created on first use): each benchmark adds a subcommand to it.
 CLI::App* BenchCommand(CLI::App* app);
 
+// The q-quantile of `values` by the nearest-rank rule (the median: the lower middle value of an
+// even count); NaN for no values.
+double Quantile(std::vector<double> values, double q);
+
 // Runs `body`, mapping io::InputError to a message on stderr and exit 2, and any other exception
 // to a message and exit 1. Returns the exit code.
 int RunCommand(const std::function<int()>& body);

@@ -249,8 +249,7 @@ int RunPlan(const PlanArgs& args) {
     result["plant"] = plan::ToString(options.planner_options.mpc.plant);
     result["mpc_steps"] = std::move(steps);
     result["final_error"] = ErrorJson(local.mpc->final_error);
-    std::sort(step_ms.begin(), step_ms.end());
-    result["median_step_ms"] = step_ms.empty() ? 0.0 : step_ms[step_ms.size() / 2];
+    result["median_step_ms"] = step_ms.empty() ? 0.0 : Quantile(step_ms, 0.5);
   }
   const double planning_s = local.planning_time_s;
 

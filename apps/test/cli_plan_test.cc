@@ -252,11 +252,71 @@ TEST(CliBenchMpcTest, EachGoalsRepeatCommandGivesTheSameRun) {
   std::filesystem::remove_all(dir);
 }
 
+// The runs file's distance of each goal from the start, against the start state and the target of
+// the run its repeat command gives: a planar pose (position and yaw) and a free ball (position and
+// quaternion, two MPC steps only).
+TEST(CliBenchMpcTest, RunsFileGivesEachGoalsDistanceFromTheStart) {
+  const std::filesystem::path dir =
+      contactplan::cli::test::MakeTestDirectory("contactplan_cli_bench");
+  const double pi = std::acos(-1.0);
+  for (const std::string set : {"planar_pusher_box", "allegro_hand_ball_tilted"}) {
+    const std::filesystem::path runs_path = dir / (set + ".json");
+    const contactplan::cli::test::CliRun bench = contactplan::cli::test::RunCli(
+        "bench mpc --task " + set +
+        " --goals 2 --seed 3 --model motion_set --plant cqdc --set planner.steps=2 --runs-out " +
+        runs_path.string());
+    ASSERT_EQ(bench.exit_code, 0) << bench.output;
+    std::ifstream runs_file(runs_path);
+    const nlohmann::json runs = nlohmann::json::parse(runs_file, nullptr, false)["runs"];
+    ASSERT_TRUE(runs.is_array() && runs.size() == 2u) << set;
+    std::vector<std::string> repeats;
+    std::istringstream lines(bench.output);
+    std::string line;
+    const std::string prefix = "  repeat: contactplan ";
+    while (std::getline(lines, line)) {
+      if (line.rfind(prefix, 0) == 0) repeats.push_back(line.substr(prefix.size()));
+    }
+    ASSERT_EQ(repeats.size(), 2u) << bench.output;
+    for (size_t i = 0; i < 2; ++i) {
+      for (const nlohmann::json& o : runs[i]["goal_overrides"]) {
+        EXPECT_NE(repeats[i].find("'" + o.get<std::string>() + "'"), std::string::npos)
+            << o << " not in " << repeats[i];
+      }
+      const contactplan::cli::test::CliRun run =
+          contactplan::cli::test::RunCli(repeats[i] + " --json");
+      const nlohmann::json result = FirstJsonLine(run.output);
+      ASSERT_TRUE(result.is_object()) << run.output;
+      const std::vector<double> q0 = result["states"][0].get<std::vector<double>>();
+      const std::vector<double> target = result["object"]["target"].get<std::vector<double>>();
+      double position = 0.0, orientation = 0.0;
+      if (target.size() == 3) {  // x, y, θ.
+        position = std::hypot(target[0] - q0[0], target[1] - q0[1]);
+        orientation = std::abs(std::remainder(target[2] - q0[2], 2.0 * pi));
+      } else {  // p, then the quaternion w first: the angle 2 acos |⟨q_goal, q_0⟩|.
+        ASSERT_EQ(target.size(), 7u);
+        position = std::sqrt(std::pow(target[0] - q0[0], 2) + std::pow(target[1] - q0[1], 2) +
+                             std::pow(target[2] - q0[2], 2));
+        double dot = 0.0;
+        for (int k = 3; k < 7; ++k) dot += target[k] * q0[k];
+        orientation = 2.0 * std::acos(std::min(1.0, std::abs(dot)));
+      }
+      EXPECT_NEAR(runs[i]["start_position_error_m"].get<double>(), position, 1e-12) << set;
+      EXPECT_NEAR(runs[i]["start_orientation_error_deg"].get<double>(), orientation * 180.0 / pi,
+                  1e-6)
+          << set;
+      EXPECT_GT(runs[i]["start_orientation_error_deg"].get<double>(), 0.0) << set;
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliBenchMpcTest, UnwritableRunsFileIsBadInputBeforeAnyRun) {
   const std::filesystem::path dir =
       contactplan::cli::test::MakeTestDirectory("contactplan_cli_bench");
   const std::filesystem::path blocker = dir / "file";
   std::ofstream(blocker) << "not a directory\n";
+  // A directory, and a file where a directory should be (a read-only directory is not tried:
+  // the tests may run as root, whom access(2) lets write anywhere).
   for (const std::filesystem::path& path : {dir, blocker / "runs.json"}) {
     const contactplan::cli::test::CliRun run = contactplan::cli::test::RunCli(
         "bench mpc --task planar_hand_ball --goals 1 --runs-out " + path.string());
@@ -264,6 +324,13 @@ TEST(CliBenchMpcTest, UnwritableRunsFileIsBadInputBeforeAnyRun) {
     EXPECT_NE(run.output.find("--runs-out"), std::string::npos) << run.output;
     EXPECT_EQ(run.output.find("bench mpc motion_set: goal"), std::string::npos) << run.output;
   }
+  // Other bad input is reported first, and the runs file's directory is not made for it.
+  const contactplan::cli::test::CliRun bad_model = contactplan::cli::test::RunCli(
+      "bench mpc --task planar_hand_ball --goals 1 --model taylor --runs-out " +
+      (dir / "new" / "runs.json").string());
+  EXPECT_EQ(bad_model.exit_code, 2) << bad_model.output;
+  EXPECT_NE(bad_model.output.find("--model"), std::string::npos) << bad_model.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "new"));
   std::filesystem::remove_all(dir);
 }
 

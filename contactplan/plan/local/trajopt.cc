@@ -17,17 +17,17 @@ using io::Clock;
 using io::SecondsSince;
 
 // Entries at or below kBlockFloor times the block's largest magnitude are rounding residue (such
-// as 1 − 1 + 3e-16 in a derivative): leaving them out keeps the subproblem's sparsity pattern, and
-// with it the conic solver's symbolic analysis and warm start, from changing with rounding.
+// as (1 + 3e-16) − 1 in a derivative): leaving them out keeps the subproblem's sparsity pattern,
+// and with it the conic solver's symbolic analysis and warm start, from changing with rounding.
 constexpr double kBlockFloor = 1e-12;
 
 void AddBlock(std::vector<Eigen::Triplet<double>>* triplets, int row, int col,
               const Eigen::MatrixXd& block, double scale) {
   if (block.size() == 0) return;
-  const double floor = kBlockFloor * block.cwiseAbs().maxCoeff();
+  const double threshold = kBlockFloor * block.cwiseAbs().maxCoeff();
   for (int j = 0; j < block.cols(); ++j) {
     for (int i = 0; i < block.rows(); ++i) {
-      if (std::abs(block(i, j)) > floor) {
+      if (std::abs(block(i, j)) > threshold) {
         triplets->emplace_back(row + i, col + j, scale * block(i, j));
       }
     }

@@ -177,9 +177,10 @@ class TrajectoryOptimizer {
 // The conic subproblem of one iteration, exposed for tests: the models at knots 0 … T−1 (built at
 // q̄_t, ū_t), the rollout q̄_0 … q̄_T, ū, u_{−1} and ε. Variables x = (δu_0 … δu_{T−1}, δq_1 … δq_T).
 // P_cost, c_cost receive the returned P, c without the proximal term, so that
-// J_lin(x) = ½ xᵀ P_cost x + c_costᵀ x + J(ū). Entries of A, B and B_λ at most 1e-12 times their
-// block's largest magnitude are left out of the constraint matrix, so that rounding residue does
-// not change its sparsity pattern (and with it the conic solver's symbolic analysis).
+// J_lin(x) = ½ xᵀ P_cost x + c_costᵀ x + J(ū). Entries of a knot's A or B, or of one contact's
+// rows of B_λ, at most 1e-12 times the largest magnitude there are left out of the constraint
+// matrix, so that rounding residue does not change its sparsity pattern (and with it the conic
+// solver's symbolic analysis).
 opt::ConicProblem BuildTrajoptSubproblem(
     const model::Model& model, const ObjectGoal& goal, const TrajoptOptions& options,
     const std::vector<LocalModel>& models, const std::vector<Eigen::VectorXd>& q_bar,

@@ -169,17 +169,29 @@ TEST(TrajoptSubproblem, RoundingResidueLeavesTheSparsityPatternAlone) {
                                   model->u_start(), 0.05, &P_cost, &c_cost);
   };
   const opt::ConicProblem reference = build(nominal.models);
+  // Residue in the blocks the subproblem reads: A from knot 1 on, B, and each contact's rows of
+  // B_λ (the cones the trust region implies are left out: their rows are not read).
   int zeros = 0;
   std::vector<LocalModel> residue = nominal.models, small = nominal.models;
-  for (size_t t = 0; t < residue.size(); ++t) {
-    for (Eigen::MatrixXd* block : {&residue[t].A, &residue[t].B}) {
-      const double largest = block->cwiseAbs().maxCoeff();
-      for (Eigen::Index k = 0; k < block->size(); ++k) {
-        if (block->data()[k] == 0.0) {
-          block->data()[k] = 1e-16 * largest;
+  const auto add_residue = [&zeros](Eigen::Ref<Eigen::MatrixXd> block) {
+    const double largest = block.cwiseAbs().maxCoeff();
+    if (!(largest > 0.0)) return;
+    for (Eigen::Index j = 0; j < block.cols(); ++j) {
+      for (Eigen::Index i = 0; i < block.rows(); ++i) {
+        if (block(i, j) == 0.0) {
+          block(i, j) = 1e-16 * largest;
           ++zeros;
         }
       }
+    }
+  };
+  for (size_t t = 0; t < residue.size(); ++t) {
+    LocalModel& local = residue[t];
+    if (t > 0) add_residue(local.A);
+    add_residue(local.B);
+    const int rows = 1 + local.tangent_dim;
+    for (int i = 0; i < local.num_contacts(); ++i) {
+      add_residue(local.B_lambda.middleRows(rows * i, rows));
     }
   }
   ASSERT_GT(zeros, 0) << "the local models have no exact zeros: the test shows nothing";

@@ -28,11 +28,14 @@ void CheckRunsOut(const std::string& path) {
   const std::filesystem::path file(path);
   const std::filesystem::path parent =
       file.parent_path().empty() ? std::filesystem::path(".") : file.parent_path();
-  std::error_code error;  // A failure shows in the checks below.
-  std::filesystem::create_directories(parent, error);
-  if (file.filename().empty() || std::filesystem::is_directory(file, error) ||
-      !std::filesystem::is_directory(parent, error) || ::access(parent.c_str(), W_OK | X_OK) != 0) {
+  const auto fail = [&path]() {
     throw io::InputError(path, "--runs-out", "a file path in a writable directory");
+  };
+  std::error_code error;  // A failure shows in the checks below.
+  if (file.filename().empty() || std::filesystem::is_directory(file, error)) fail();
+  std::filesystem::create_directories(parent, error);
+  if (!std::filesystem::is_directory(parent, error) || ::access(parent.c_str(), W_OK | X_OK) != 0) {
+    fail();
   }
 }
 

@@ -324,6 +324,11 @@ TEST(CliBenchMpcTest, UnwritableRunsFileIsBadInputBeforeAnyRun) {
     EXPECT_NE(run.output.find("--runs-out"), std::string::npos) << run.output;
     EXPECT_EQ(run.output.find("bench mpc motion_set: goal"), std::string::npos) << run.output;
   }
+  // A path that names a directory ("new/") is refused before any directory is made.
+  const contactplan::cli::test::CliRun slash = contactplan::cli::test::RunCli(
+      "bench mpc --task planar_hand_ball --goals 1 --runs-out " + (dir / "new").string() + "/");
+  EXPECT_EQ(slash.exit_code, 2) << slash.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "new"));
   // Other bad input is reported first, and the runs file's directory is not made for it.
   const contactplan::cli::test::CliRun bad_model = contactplan::cli::test::RunCli(
       "bench mpc --task planar_hand_ball --goals 1 --model taylor --runs-out " +

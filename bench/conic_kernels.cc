@@ -148,11 +148,12 @@ ConicProblem TrajoptProblem(int T, int nr, int nq, int contacts, unsigned seed) 
 
 ConicProblem AllegroTrajoptProblem(unsigned seed) { return TrajoptProblem(10, 16, 23, 6, seed); }
 
-// Setup + Solve (what the one-shot opt::Solve costs).
+// Setup + Solve (what the one-shot opt::Solve costs), on the KKT path state.range(0) (a
+// KktMethod: the full or the reduced sparse matrix).
 void BM_TrajoptSocpSparseSetupSolve(benchmark::State& state) {
   const ConicProblem pr = AllegroTrajoptProblem(1);
   SolverOptions o;
-  o.kkt_method = KktMethod::kSparse;
+  o.kkt_method = static_cast<KktMethod>(state.range(0));
   int iterations = 0;
   SolveStatus status = SolveStatus::kSolved;
   for (auto _ : state) {
@@ -168,11 +169,11 @@ void BM_TrajoptSocpSparseSetupSolve(benchmark::State& state) {
 }
 
 // UpdateData + Solve on a solver set up once, alternating between two problems of one structure
-// (ipm_iterations: those of the first).
+// (ipm_iterations: those of the first); KKT path as above.
 void BM_TrajoptSocpSparseUpdateSolve(benchmark::State& state) {
   const ConicProblem problems[2] = {AllegroTrajoptProblem(1), AllegroTrajoptProblem(2)};
   SolverOptions o;
-  o.kkt_method = KktMethod::kSparse;
+  o.kkt_method = static_cast<KktMethod>(state.range(0));
   ConicSolver solver;
   solver.Setup(problems[1], o);
   int iterations = 0, k = 0;
@@ -252,8 +253,14 @@ BENCHMARK(BM_CqdcSocpDenseCold)->Args({22, 20})->Args({60, 40})->Unit(benchmark:
 BENCHMARK(BM_CqdcSocpDenseWarm)->Args({22, 20})->Args({60, 40})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CqdcSocpSparseCold)->Args({22, 20})->Args({60, 40})->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_CqdcSocpDerivative)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TrajoptSocpSparseSetupSolve)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_TrajoptSocpSparseUpdateSolve)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrajoptSocpSparseSetupSolve)
+    ->Arg(static_cast<int>(KktMethod::kSparse))
+    ->Arg(static_cast<int>(KktMethod::kSparseNormal))
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TrajoptSocpSparseUpdateSolve)
+    ->Arg(static_cast<int>(KktMethod::kSparse))
+    ->Arg(static_cast<int>(KktMethod::kSparseNormal))
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace contactplan::opt

@@ -377,6 +377,8 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
       method = KktMethod::kNormalEquations;
     } else if (n + m <= opt.dense_max_dimension) {
       method = KktMethod::kDense;
+    } else if (ReducedKktNonzeros(Phat, Ahat, cones) <= FullKktNonzeros(Phat, Ahat, cones)) {
+      method = KktMethod::kSparseNormal;
     } else {
       method = KktMethod::kSparse;
     }
@@ -389,6 +391,8 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
       kkt = std::make_unique<DenseKkt>();
     } else if (method == KktMethod::kNormalEquations) {
       kkt = std::make_unique<NormalKkt>();
+    } else if (method == KktMethod::kSparseNormal) {
+      kkt = std::make_unique<SparseNormalKkt>();
     } else {
       kkt = std::make_unique<SparseKkt>();
     }

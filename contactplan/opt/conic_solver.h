@@ -19,8 +19,9 @@
 // (W⁻ᵀΔs_aff) ∘ (WΔz_aff)) step, and solves each direction from two solves with the quasi-definite
 //
 //   K = [ P    Aᵀ ]    (kkt.h: dense reduced LDLᵀ for small problems, the normal equations
-//       [ A   −H  ],    M = P + AᵀH⁻¹A for PSD-dominated ones, CHOLMOD LDLᵀ with AMD otherwise;
-//                       static + dynamic regularization and iterative refinement against K).
+//       [ A   −H  ],    M = P + AᵀH⁻¹A for PSD-dominated ones, CHOLMOD LDLᵀ with AMD of the
+//                       reduced or the full matrix otherwise; static + dynamic regularization
+//                       and iterative refinement against K).
 //
 // On the normal-equations path, whose H is typically very ill-conditioned near a solution, the
 // direction takes Δs from the linearized primal row (Δs = −f r_z + bΔτ − AΔx) instead of from
@@ -107,13 +108,18 @@ const char* ToString(SolveStatus status);
 enum class KktMethod {
   // Normal equations when P = 0 and the PSD cones hold at least half of the m rows (SDPA files: a
   // PSD cone would be a dense p(p+1)/2 block of the sparse matrix, and the dense path would scale
-  // every column of A by W⁻ᵀ); otherwise dense when n + m ≤ dense_max_dimension, sparse beyond.
+  // every column of A by W⁻ᵀ); otherwise dense when n + m ≤ dense_max_dimension; beyond, the
+  // sparse reduced matrix when its upper triangle has no more entries than the full one's, the
+  // full sparse matrix otherwise.
   kAuto,
   kDense,   // Reduced dense LDLᵀ (kkt.h, DenseKkt); no heap allocation per iteration.
   kSparse,  // CHOLMOD LDLᵀ of the full KKT matrix (kkt.h, SparseKkt).
   // Schur complement M = P + Aᵀ H⁻¹ A (n × n, plus zero-cone rows) assembled from the sparse
   // columns of A, dense LDLᵀ (kkt.h, NormalKkt).
   kNormalEquations,
+  // DenseKkt's reduced matrix [P + A_Iᵀ H_I⁻¹ A_I, A_0ᵀ; A_0, −δI] kept sparse, CHOLMOD LDLᵀ
+  // (kkt.h, SparseNormalKkt).
+  kSparseNormal,
 };
 
 struct SolverOptions {

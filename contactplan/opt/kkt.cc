@@ -7,6 +7,32 @@
 #include <stdexcept>
 
 namespace contactplan::opt {
+namespace {
+
+// Rows [first, last) of A by row: row first + r holds (col[k], A's value index val[k]) for
+// ptr[r] ≤ k < ptr[r + 1], columns increasing.
+void RowsOf(const Eigen::SparseMatrix<double>& A, int first, int last, std::vector<int>* ptr,
+            std::vector<int>* col, std::vector<int>* val) {
+  ptr->assign(last - first + 1, 0);
+  for (int k = 0; k < A.nonZeros(); ++k) {
+    const int i = A.innerIndexPtr()[k];
+    if (i >= first && i < last) ++(*ptr)[i - first + 1];
+  }
+  for (size_t i = 1; i < ptr->size(); ++i) (*ptr)[i] += (*ptr)[i - 1];
+  col->assign(ptr->back(), 0);
+  val->assign(ptr->back(), 0);
+  std::vector<int> fill(ptr->begin(), ptr->end() - 1);
+  for (int j = 0; j < A.cols(); ++j) {
+    for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
+      const int i = A.innerIndexPtr()[k];
+      if (i < first || i >= last) continue;
+      (*col)[fill[i - first]] = j;
+      (*val)[fill[i - first]++] = k;
+    }
+  }
+}
+
+}  // namespace
 
 void DenseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
                        const ConeSet& cones) {
@@ -107,23 +133,7 @@ void NormalKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
   // Rows of the nonnegative and second-order cones (they precede the PSD rows), by row.
   int rows_end = m0_ + cones.nonnegative_rows();
   for (const ConeSet::Block& b : cones.second_order_blocks()) rows_end = b.offset + b.dim;
-  row_ptr_.assign(rows_end - m0_ + 1, 0);
-  for (int k = 0; k < A.nonZeros(); ++k) {
-    const int i = A.innerIndexPtr()[k];
-    if (i >= m0_ && i < rows_end) ++row_ptr_[i - m0_ + 1];
-  }
-  for (size_t i = 1; i < row_ptr_.size(); ++i) row_ptr_[i] += row_ptr_[i - 1];
-  row_col_.assign(row_ptr_.back(), 0);
-  row_val_.assign(row_ptr_.back(), 0);
-  std::vector<int> fill(row_ptr_.begin(), row_ptr_.end() - 1);
-  for (int j = 0; j < n_; ++j) {
-    for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
-      const int i = A.innerIndexPtr()[k];
-      if (i < m0_ || i >= rows_end) continue;
-      row_col_[fill[i - m0_]] = j;
-      row_val_[fill[i - m0_]++] = k;
-    }
-  }
+  RowsOf(A, m0_, rows_end, &row_ptr_, &row_col_, &row_val_);
   // PSD cones: the entries of every column, grouped by cone, columns by decreasing size.
   psd_.clear();
   psd_entries_.clear();
@@ -409,7 +419,7 @@ void NormalKkt::SolveSchur(const Eigen::VectorXd& r, Eigen::VectorXd* out) const
   L_.triangularView<Eigen::UnitLower>().transpose().solveInPlace(*out);
 }
 
-struct SparseKkt::Cholmod {
+struct CholmodLdlt::Cholmod {
   cholmod_common common;
   cholmod_sparse* K = nullptr;
   cholmod_factor* L = nullptr;
@@ -419,7 +429,7 @@ struct SparseKkt::Cholmod {
   cholmod_dense* E = nullptr;
 };
 
-SparseKkt::SparseKkt() : cm_(new Cholmod) {
+CholmodLdlt::CholmodLdlt() : cm_(new Cholmod) {
   cholmod_start(&cm_->common);
   cm_->common.print = 0;
   cm_->common.nmethods = 1;
@@ -427,7 +437,7 @@ SparseKkt::SparseKkt() : cm_(new Cholmod) {
   cm_->common.final_ll = 0;
 }
 
-SparseKkt::~SparseKkt() {
+CholmodLdlt::~CholmodLdlt() {
   cholmod_common* c = &cm_->common;
   if (cm_->K) cholmod_free_sparse(&cm_->K, c);
   if (cm_->L) cholmod_free_factor(&cm_->L, c);
@@ -436,6 +446,106 @@ SparseKkt::~SparseKkt() {
   }
   cholmod_finish(c);
   delete cm_;
+}
+
+void CholmodLdlt::Analyze(const std::vector<int>& col_ptr, const std::vector<int>& row_idx,
+                          int num_positive) {
+  num_positive_ = num_positive;
+  const int N = static_cast<int>(col_ptr.size()) - 1;
+  const size_t nnz = row_idx.size();
+  cholmod_common* c = &cm_->common;
+  if (cm_->K) cholmod_free_sparse(&cm_->K, c);
+  if (cm_->L) cholmod_free_factor(&cm_->L, c);
+  cholmod_sparse pattern{};
+  pattern.nrow = pattern.ncol = N;
+  pattern.nzmax = nnz;
+  pattern.p = const_cast<int*>(col_ptr.data());
+  pattern.i = const_cast<int*>(row_idx.data());
+  pattern.stype = 1;
+  pattern.itype = CHOLMOD_INT;
+  pattern.xtype = CHOLMOD_PATTERN;
+  pattern.dtype = CHOLMOD_DOUBLE;
+  pattern.sorted = 0;
+  pattern.packed = 1;
+  c->method[0].ordering = CHOLMOD_AMD;
+  c->postorder = 1;
+  cholmod_factor* ordering = cholmod_analyze(&pattern, c);
+  if (!ordering) throw std::runtime_error("CHOLMOD: ordering of the KKT matrix failed");
+  const int* p = static_cast<const int*>(ordering->Perm);
+  perm_.assign(p, p + N);
+  cholmod_free_factor(&ordering, c);
+  std::vector<int> perm_inv(N);
+  for (int k = 0; k < N; ++k) perm_inv[perm_[k]] = k;
+  struct Entry {
+    int row, col, pos;  // In K(p, p) (row ≤ col); entry of the pattern.
+  };
+  std::vector<Entry> by_row(nnz), entries(nnz);
+  for (int j = 0; j < N; ++j) {
+    for (int k = col_ptr[j]; k < col_ptr[j + 1]; ++k) {
+      const int r = perm_inv[row_idx[k]], q = perm_inv[j];
+      entries[k] = {std::min(r, q), std::max(r, q), k};
+    }
+  }
+  // Counting sort by row, then a stable one by column: entries ordered by (column, row).
+  const auto counting_sort = [N](const std::vector<Entry>& in, int Entry::*key,
+                                 std::vector<Entry>* out) {
+    std::vector<int> start(N + 1, 0);
+    for (const Entry& e : in) ++start[e.*key + 1];
+    for (int j = 0; j < N; ++j) start[j + 1] += start[j];
+    for (const Entry& e : in) (*out)[start[e.*key]++] = e;
+  };
+  counting_sort(entries, &Entry::row, &by_row);
+  counting_sort(by_row, &Entry::col, &entries);
+  cm_->K = cholmod_allocate_sparse(N, N, nnz, 1, 1, 1, CHOLMOD_REAL, c);
+  if (!cm_->K) throw std::runtime_error("CHOLMOD: out of memory allocating the KKT matrix");
+  int* Kp = static_cast<int*>(cm_->K->p);
+  int* Ki = static_cast<int*>(cm_->K->i);
+  double* Kx = static_cast<double*>(cm_->K->x);
+  k_pos_.resize(nnz);
+  std::fill(Kp, Kp + N + 1, 0);
+  for (size_t k = 0; k < nnz; ++k) {
+    const Entry& e = entries[k];
+    ++Kp[e.col + 1];
+    Ki[k] = e.row;
+    k_pos_[e.pos] = static_cast<int>(k);
+    Kx[k] = e.row == e.col ? (perm_[e.row] < num_positive_ ? 1.0 : -1.0) : 0.0;
+  }
+  for (int j = 0; j < N; ++j) Kp[j + 1] += Kp[j];
+  c->method[0].ordering = CHOLMOD_NATURAL;
+  c->postorder = 0;
+  cm_->L = cholmod_analyze(cm_->K, c);
+  if (!cm_->L) throw std::runtime_error("CHOLMOD: symbolic analysis of the KKT matrix failed");
+  if (cm_->B) cholmod_free_dense(&cm_->B, c);
+  cm_->B = cholmod_allocate_dense(N, 1, N, CHOLMOD_REAL, c);
+}
+
+bool CholmodLdlt::Factor(const std::vector<double>& values, double dbound) {
+  cholmod_common* c = &cm_->common;
+  double* Kpx = static_cast<double*>(cm_->K->x);
+  for (size_t k = 0; k < values.size(); ++k) Kpx[k_pos_[k]] = values[k];
+  c->dbound = dbound;
+  if (!cholmod_factorize(cm_->K, cm_->L, c) || c->status < CHOLMOD_OK ||
+      c->status == CHOLMOD_NOT_POSDEF) {
+    return false;
+  }
+  // Quasi-definite inertia.
+  const int* Lp = static_cast<const int*>(cm_->L->p);
+  const double* Lx = static_cast<const double*>(cm_->L->x);
+  for (size_t j = 0; j < perm_.size(); ++j) {
+    const double d = Lx[Lp[j]];
+    if (!std::isfinite(d) || (perm_[j] < num_positive_) != (d > 0.0)) return false;
+  }
+  return true;
+}
+
+void CholmodLdlt::Solve(const Eigen::VectorXd& b, Eigen::VectorXd* x) {
+  double* bp = static_cast<double*>(cm_->B->x);
+  const int N = static_cast<int>(perm_.size());
+  for (int k = 0; k < N; ++k) bp[k] = b[perm_[k]];
+  cholmod_solve2(CHOLMOD_A, cm_->L, cm_->B, nullptr, &cm_->X, nullptr, &cm_->Y, &cm_->E,
+                 &cm_->common);
+  const double* xp = static_cast<const double*>(cm_->X->x);
+  for (int k = 0; k < N; ++k) (*x)[perm_[k]] = xp[k];
 }
 
 void SparseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
@@ -485,74 +595,10 @@ void SparseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
     diag_pos_[n_ + i] = static_cast<int>(row_idx.size()) - 1;
     col_ptr[n_ + i + 1] = static_cast<int>(row_idx.size());
   }
-  // AMD (postordered) ordering p of K, then the upper triangle of K(p, p) with sorted columns:
-  // factored in natural order, CHOLMOD neither permutes nor transposes it per factorization.
-  cholmod_common* c = &cm_->common;
-  if (cm_->K) cholmod_free_sparse(&cm_->K, c);
-  if (cm_->L) cholmod_free_factor(&cm_->L, c);
-  const size_t nnz = row_idx.size();
-  cholmod_sparse pattern{};
-  pattern.nrow = pattern.ncol = N;
-  pattern.nzmax = nnz;
-  pattern.p = col_ptr.data();
-  pattern.i = row_idx.data();
-  pattern.stype = 1;
-  pattern.itype = CHOLMOD_INT;
-  pattern.xtype = CHOLMOD_PATTERN;
-  pattern.dtype = CHOLMOD_DOUBLE;
-  pattern.sorted = 1;
-  pattern.packed = 1;
-  c->method[0].ordering = CHOLMOD_AMD;
-  c->postorder = 1;
-  cholmod_factor* ordering = cholmod_analyze(&pattern, c);
-  if (!ordering) throw std::runtime_error("CHOLMOD: ordering of the KKT matrix failed");
-  const int* p = static_cast<const int*>(ordering->Perm);
-  perm_.assign(p, p + N);
-  cholmod_free_factor(&ordering, c);
-  std::vector<int> perm_inv(N);
-  for (int k = 0; k < N; ++k) perm_inv[perm_[k]] = k;
-  struct Entry {
-    int row, col, pos;  // In K(p, p) (row ≤ col); position in K.
-  };
-  std::vector<Entry> by_row(nnz), entries(nnz);
-  for (int j = 0; j < N; ++j) {
-    for (int k = col_ptr[j]; k < col_ptr[j + 1]; ++k) {
-      const int r = perm_inv[row_idx[k]], q = perm_inv[j];
-      entries[k] = {std::min(r, q), std::max(r, q), k};
-    }
-  }
-  // Counting sort by row, then a stable one by column: entries ordered by (column, row).
-  const auto counting_sort = [N](const std::vector<Entry>& in, int Entry::*key,
-                                 std::vector<Entry>* out) {
-    std::vector<int> start(N + 1, 0);
-    for (const Entry& e : in) ++start[e.*key + 1];
-    for (int j = 0; j < N; ++j) start[j + 1] += start[j];
-    for (const Entry& e : in) (*out)[start[e.*key]++] = e;
-  };
-  counting_sort(entries, &Entry::row, &by_row);
-  counting_sort(by_row, &Entry::col, &entries);
-  cm_->K = cholmod_allocate_sparse(N, N, nnz, 1, 1, 1, CHOLMOD_REAL, c);
-  if (!cm_->K) throw std::runtime_error("CHOLMOD: out of memory allocating the KKT matrix");
-  int* Kp = static_cast<int*>(cm_->K->p);
-  int* Ki = static_cast<int*>(cm_->K->i);
-  double* Kx = static_cast<double*>(cm_->K->x);
-  k_pos_.resize(nnz);
-  std::fill(Kp, Kp + N + 1, 0);
-  for (size_t k = 0; k < nnz; ++k) {
-    const Entry& e = entries[k];
-    ++Kp[e.col + 1];
-    Ki[k] = e.row;
-    k_pos_[e.pos] = static_cast<int>(k);
-    Kx[k] = e.row == e.col ? (perm_[e.row] < n_ ? 1.0 : -1.0) : 0.0;
-  }
-  for (int j = 0; j < N; ++j) Kp[j + 1] += Kp[j];
-  kx_.assign(nnz, 0.0);
-  c->method[0].ordering = CHOLMOD_NATURAL;
-  c->postorder = 0;
-  cm_->L = cholmod_analyze(cm_->K, c);
-  if (!cm_->L) throw std::runtime_error("CHOLMOD: symbolic analysis of the KKT matrix failed");
-  if (cm_->B) cholmod_free_dense(&cm_->B, c);
-  cm_->B = cholmod_allocate_dense(N, 1, N, CHOLMOD_REAL, c);
+  ldlt_.Analyze(col_ptr, row_idx, n_);
+  kx_.assign(row_idx.size(), 0.0);
+  rhs_.setZero(N);
+  sol_.setZero(N);
   int max_block = 0;
   for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
     for (const ConeSet::Block& b : *blocks) max_block = std::max(max_block, b.dim);
@@ -563,10 +609,8 @@ void SparseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
 bool SparseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
                        const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
                        const KktRegularization& reg) {
-  cholmod_common* c = &cm_->common;
   double* Kx = kx_.data();
-  const size_t nnz = kx_.size();
-  std::fill(Kx, Kx + nnz, 0.0);
+  std::fill(kx_.begin(), kx_.end(), 0.0);
   for (size_t k = 0; k < p_pos_.size(); ++k) Kx[p_pos_[k]] += P.valuePtr()[k];
   for (size_t k = 0; k < a_pos_.size(); ++k) Kx[a_pos_[k]] = A.valuePtr()[k];
   for (int j = 0; j < n_; ++j) Kx[diag_pos_[j]] += reg.static_delta;
@@ -592,39 +636,251 @@ bool SparseKkt::Factor(const Eigen::SparseMatrix<double>& P, const Eigen::Sparse
     cones.PsdHBlock(static_cast<int>(k), H_block_.topLeftCorner(psd[k].dim, psd[k].dim));
     fill_block(psd[k]);
   }
-  double* Kpx = static_cast<double*>(cm_->K->x);
-  for (size_t k = 0; k < nnz; ++k) Kpx[k_pos_[k]] = Kx[k];
-  c->dbound = reg.dynamic_eps;
-  if (!cholmod_factorize(cm_->K, cm_->L, c) || c->status < CHOLMOD_OK ||
-      c->status == CHOLMOD_NOT_POSDEF) {
-    return false;
-  }
-  // Quasi-definite inertia: the pivot of an x row must be positive, of a z row negative.
-  const int* Lp = static_cast<const int*>(cm_->L->p);
-  const double* Lx = static_cast<const double*>(cm_->L->x);
-  for (int j = 0; j < n_ + m_; ++j) {
-    const double d = Lx[Lp[j]];
-    if (!std::isfinite(d) || (perm_[j] < n_) != (d > 0.0)) return false;
-  }
-  return true;
+  return ldlt_.Factor(kx_, reg.dynamic_eps);
 }
 
 void SparseKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eigen::VectorXd& r_z,
                       Eigen::VectorXd* dx, Eigen::VectorXd* dz) {
-  // K⁻¹ r = pᵀ K(p, p)⁻¹ r(p): entry k of the permuted vectors is entry perm_[k] of K's.
-  double* b = static_cast<double*>(cm_->B->x);
-  const int N = n_ + m_;
-  for (int k = 0; k < N; ++k) b[k] = perm_[k] < n_ ? r_x[perm_[k]] : r_z[perm_[k] - n_];
-  cholmod_solve2(CHOLMOD_A, cm_->L, cm_->B, nullptr, &cm_->X, nullptr, &cm_->Y, &cm_->E,
-                 &cm_->common);
-  const double* x = static_cast<const double*>(cm_->X->x);
-  for (int k = 0; k < N; ++k) {
-    if (perm_[k] < n_) {
-      (*dx)[perm_[k]] = x[k];
-    } else {
-      (*dz)[perm_[k] - n_] = x[k];
+  rhs_.head(n_) = r_x;
+  rhs_.tail(m_) = r_z;
+  ldlt_.Solve(rhs_, &sol_);
+  *dx = sol_.head(n_);
+  *dz = sol_.tail(m_);
+}
+
+void ReducedPattern::Build(const Eigen::SparseMatrix<double>& P,
+                           const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+  const int n = static_cast<int>(A.cols()), m = static_cast<int>(A.rows());
+  const int m0 = cones.zero_rows(), N = n + m0;
+  std::vector<int> row_ptr, row_col, row_val;
+  RowsOf(A, m0, m, &row_ptr, &row_col, &row_val);
+  cliques.clear();
+  cols.clear();
+  gather.clear();
+  max_rows = max_cols = 0;
+  std::vector<int> local(n, -1);  // Column of A → its column in the current clique.
+  const auto add_clique = [&](Kind kind, int cone, int first_row, int rows) {
+    Clique q{kind, cone, rows, static_cast<int>(cols.size()), 0, static_cast<int>(gather.size()),
+             0,    0};
+    for (int i = first_row; i < first_row + rows; ++i) {
+      for (int k = row_ptr[i - m0]; k < row_ptr[i - m0 + 1]; ++k) {
+        if (local[row_col[k]] < 0) {
+          local[row_col[k]] = 0;
+          cols.push_back(row_col[k]);
+        }
+      }
+    }
+    q.cols = static_cast<int>(cols.size()) - q.cols_begin;
+    std::sort(cols.begin() + q.cols_begin, cols.end());
+    for (int c = 0; c < q.cols; ++c) local[cols[q.cols_begin + c]] = c;
+    for (int i = first_row; i < first_row + rows; ++i) {
+      for (int k = row_ptr[i - m0]; k < row_ptr[i - m0 + 1]; ++k) {
+        gather.push_back({i - first_row, local[row_col[k]], row_val[k]});
+      }
+    }
+    q.gather_end = static_cast<int>(gather.size());
+    for (int c = 0; c < q.cols; ++c) local[cols[q.cols_begin + c]] = -1;
+    max_rows = std::max(max_rows, rows);
+    max_cols = std::max(max_cols, q.cols);
+    cliques.push_back(q);
+  };
+  for (int i = m0; i < m0 + cones.nonnegative_rows(); ++i) add_clique(Kind::kNonnegative, i, i, 1);
+  const auto& soc = cones.second_order_blocks();
+  for (size_t c = 0; c < soc.size(); ++c) {
+    add_clique(Kind::kSecondOrder, static_cast<int>(c), soc[c].offset, soc[c].dim);
+  }
+  const auto& psd = cones.psd_blocks();
+  for (size_t c = 0; c < psd.size(); ++c) {
+    add_clique(Kind::kPsd, static_cast<int>(c), psd[c].offset, psd[c].dim);
+  }
+
+  // Every contribution as an upper-triangle entry (row ≤ col), duplicates included; then the
+  // distinct entries column by column (a counting sort by column and a marker per row), so that
+  // each contribution knows its entry.
+  std::vector<int> src_row, src_col;
+  const auto add = [&](int r, int c) {
+    src_row.push_back(std::min(r, c));
+    src_col.push_back(std::max(r, c));
+  };
+  for (int j = 0; j < n; ++j) {
+    for (int k = P.outerIndexPtr()[j]; k < P.outerIndexPtr()[j + 1]; ++k) {
+      add(P.innerIndexPtr()[k], j);
     }
   }
+  const int diag_begin = static_cast<int>(src_row.size());
+  for (int j = 0; j < N; ++j) add(j, j);
+  const int clique_begin = static_cast<int>(src_row.size());
+  for (Clique& q : cliques) {
+    q.pos_begin = static_cast<int>(src_row.size()) - clique_begin;
+    const int* c = cols.data() + q.cols_begin;
+    for (int b = 0; b < q.cols; ++b) {
+      for (int a = b; a < q.cols; ++a) add(c[b], c[a]);
+    }
+  }
+  const int a0_begin = static_cast<int>(src_row.size());
+  std::vector<int> a0_source(A.nonZeros(), -1);
+  for (int j = 0; j < n; ++j) {
+    for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
+      const int i = A.innerIndexPtr()[k];
+      if (i >= m0) continue;
+      a0_source[k] = static_cast<int>(src_row.size()) - a0_begin;
+      add(j, n + i);
+    }
+  }
+  const int sources = static_cast<int>(src_row.size());
+  std::vector<int> start(N + 1, 0), order(sources);
+  for (int s = 0; s < sources; ++s) ++start[src_col[s] + 1];
+  for (int j = 0; j < N; ++j) start[j + 1] += start[j];
+  std::vector<int> next(start.begin(), start.end() - 1);
+  for (int s = 0; s < sources; ++s) order[next[src_col[s]]++] = s;
+  std::vector<int> entry_of(sources), marker(N, -1), entry_at(N, 0);
+  col_ptr.assign(N + 1, 0);
+  row_idx.clear();
+  for (int j = 0; j < N; ++j) {
+    for (int t = start[j]; t < start[j + 1]; ++t) {
+      const int s = order[t], r = src_row[s];
+      if (marker[r] != j) {
+        marker[r] = j;
+        entry_at[r] = static_cast<int>(row_idx.size());
+        row_idx.push_back(r);
+      }
+      entry_of[s] = entry_at[r];
+    }
+    col_ptr[j + 1] = static_cast<int>(row_idx.size());
+  }
+  p_pos.assign(entry_of.begin(), entry_of.begin() + diag_begin);
+  diag_pos.assign(entry_of.begin() + diag_begin, entry_of.begin() + clique_begin);
+  clique_pos.assign(entry_of.begin() + clique_begin, entry_of.begin() + a0_begin);
+  a0_pos.assign(A.nonZeros(), -1);
+  for (int k = 0; k < A.nonZeros(); ++k) {
+    if (a0_source[k] >= 0) a0_pos[k] = entry_of[a0_begin + a0_source[k]];
+  }
+}
+
+void SparseNormalKkt::Analyze(const Eigen::SparseMatrix<double>& P,
+                              const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+  n_ = static_cast<int>(A.cols());
+  m_ = static_cast<int>(A.rows());
+  m0_ = cones.zero_rows();
+  pattern_.Build(P, A, cones);
+  ldlt_.Analyze(pattern_.col_ptr, pattern_.row_idx, n_);
+  kx_.assign(pattern_.row_idx.size(), 0.0);
+  Ak_.setZero(pattern_.max_rows, pattern_.max_cols);
+  At_.setZero(pattern_.max_rows, pattern_.max_cols);
+  Ck_.setZero(pattern_.max_cols, pattern_.max_cols);
+  psd_work_.clear();
+  for (const ConeSet::Block& b : cones.psd_blocks()) {
+    const Eigen::MatrixXd zero = Eigen::MatrixXd::Zero(b.side, b.side);
+    psd_work_.push_back({zero, zero, zero});
+  }
+  u_.setZero(pattern_.max_rows);
+  g_.setZero(pattern_.max_cols);
+  w_.setZero(m_);
+  t_.setZero(m_);
+  rhs_.setZero(n_ + m0_);
+  sol_.setZero(n_ + m0_);
+}
+
+bool SparseNormalKkt::Factor(const Eigen::SparseMatrix<double>& P,
+                             const Eigen::SparseMatrix<double>& A, const Eigen::MatrixXd& Pd,
+                             const Eigen::MatrixXd& Ad, const ConeSet& cones,
+                             const KktRegularization& reg) {
+  A_ = &A;
+  const ReducedPattern& pt = pattern_;
+  const double* values = A.valuePtr();
+  double* Kx = kx_.data();
+  std::fill(kx_.begin(), kx_.end(), 0.0);
+  for (size_t k = 0; k < pt.p_pos.size(); ++k) Kx[pt.p_pos[k]] += P.valuePtr()[k];
+  for (int j = 0; j < n_; ++j) Kx[pt.diag_pos[j]] += reg.static_delta;
+  for (int i = 0; i < m0_; ++i) Kx[pt.diag_pos[n_ + i]] = -reg.static_delta;
+  for (size_t k = 0; k < pt.a0_pos.size(); ++k) {
+    if (pt.a0_pos[k] >= 0) Kx[pt.a0_pos[k]] = values[k];
+  }
+  for (const ReducedPattern::Clique& q : pt.cliques) {
+    const int* pos = pt.clique_pos.data() + q.pos_begin;
+    if (q.kind == ReducedPattern::Kind::kNonnegative) {
+      // a aᵀ / h, a's entries by increasing column (the clique's column order).
+      const double inv_h = 1.0 / cones.NonnegativeH(q.cone);
+      const ReducedPattern::Gather* e = pt.gather.data() + q.gather_begin;
+      for (int b = 0, p = 0; b < q.cols; ++b) {
+        const double vb = inv_h * values[e[b].value];
+        for (int a = b; a < q.cols; ++a) Kx[pos[p++]] += vb * values[e[a].value];
+      }
+      continue;
+    }
+    auto Ak = Ak_.topLeftCorner(q.rows, q.cols);
+    auto Ck = Ck_.topLeftCorner(q.cols, q.cols);
+    Ak.setZero();
+    for (int t = q.gather_begin; t < q.gather_end; ++t) {
+      const ReducedPattern::Gather& e = pt.gather[t];
+      Ak(e.row, e.col) = values[e.value];
+    }
+    auto At = At_.topLeftCorner(q.rows, q.cols);
+    if (q.kind == ReducedPattern::Kind::kSecondOrder) {
+      const double scale = cones.SecondOrderHinv(q.cone, u_.data());
+      auto g = g_.head(q.cols);
+      g.noalias() = Ak.transpose() * u_.head(q.rows);
+      At = Ak;
+      At.row(0) *= -1.0;
+      Ck.noalias() = At.transpose() * Ak;
+      Ck.noalias() += 2.0 * g * g.transpose();
+      Ck *= scale;
+    } else {
+      const int p = cones.psd_blocks()[q.cone].side;
+      const Eigen::MatrixXd& T = cones.PsdHinvFactor(q.cone);
+      PsdWork& w = psd_work_[q.cone];
+      for (int c = 0; c < q.cols; ++c) {
+        ConeSet::Smat(Ak.col(c).data(), p, &w.X);
+        w.TX.noalias() = T * w.X;
+        w.TXT.noalias() = w.TX * T;
+        ConeSet::Svec(w.TXT, At.col(c).data());
+      }
+      Ck.noalias() = Ak.transpose() * At;
+    }
+    for (int b = 0, p = 0; b < q.cols; ++b) {
+      for (int a = b; a < q.cols; ++a) Kx[pos[p++]] += Ck(a, b);
+    }
+  }
+  return ldlt_.Factor(kx_, reg.dynamic_eps);
+}
+
+void SparseNormalKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x,
+                            const Eigen::VectorXd& r_z, Eigen::VectorXd* dx, Eigen::VectorXd* dz) {
+  // K [Δx; Δz_0] = [r_x + A_Iᵀ H⁻¹ r_z,I; r_z,0], Δz_I = H⁻¹ (A_I Δx − r_z,I) (NormalKkt).
+  cones.ApplyHinv(r_z, &w_);
+  rhs_.head(n_) = r_x;
+  rhs_.head(n_).noalias() += A_->transpose() * w_;
+  rhs_.tail(m0_) = r_z.head(m0_);
+  ldlt_.Solve(rhs_, &sol_);
+  *dx = sol_.head(n_);
+  t_.noalias() = (*A_) * (*dx);
+  t_ -= r_z;
+  cones.ApplyHinv(t_, dz);
+  dz->head(m0_) = sol_.tail(m0_);
+}
+
+int64_t FullKktNonzeros(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                        const ConeSet& cones) {
+  const int n = static_cast<int>(A.cols());
+  int64_t count = P.nonZeros() + A.nonZeros() + A.rows();
+  std::vector<char> diagonal(n, 0);
+  for (int j = 0; j < n; ++j) {
+    for (int k = P.outerIndexPtr()[j]; k < P.outerIndexPtr()[j + 1]; ++k) {
+      if (P.innerIndexPtr()[k] == j) diagonal[j] = 1;
+    }
+  }
+  for (int j = 0; j < n; ++j) count += diagonal[j] ? 0 : 1;
+  for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
+    for (const ConeSet::Block& b : *blocks) count += int64_t{b.dim} * (b.dim - 1) / 2;
+  }
+  return count;
+}
+
+int64_t ReducedKktNonzeros(const Eigen::SparseMatrix<double>& P,
+                           const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+  ReducedPattern pattern;
+  pattern.Build(P, A, cones);
+  return static_cast<int64_t>(pattern.row_idx.size());
 }
 
 }  // namespace contactplan::opt

@@ -24,13 +24,19 @@
 // No heap allocation after Analyze.
 //
 // SparseKkt (large problems): assembles the upper triangle of the full matrix (second-order and PSD
-// cones as dense H blocks) and factors it with CHOLMOD's simplicial LDLᵀ under an AMD ordering p;
-// the ordering and symbolic analysis are done once per sparsity pattern and reused by every
-// numeric factorization. The values are scattered straight into the upper triangle of K(p, p),
-// which CHOLMOD factors in its natural order (no permuted transpose, no allocation per Factor);
-// a solve is K⁻¹r = pᵀ K(p, p)⁻¹ r(p).
-// CHOLMOD's `dbound` bounds |d| from below (dynamic regularization) and a pivot of the wrong
-// inertia makes Factor fail, so the caller can raise δ.
+// cones as dense H blocks) and factors it with CHOLMOD's simplicial LDLᵀ under an AMD ordering p
+// (CholmodLdlt); the ordering and symbolic analysis are done once per sparsity pattern and reused
+// by every numeric factorization. CHOLMOD's `dbound` bounds |d| from below (dynamic
+// regularization) and a pivot of the wrong inertia makes Factor fail, so the caller can raise δ.
+//
+// SparseNormalKkt (large problems whose cones each touch few columns, the default there):
+// DenseKkt's reduced matrix kept sparse, through the same CholmodLdlt. On the
+// trajectory-optimization subproblems of plan/local (n = 390, m ≈ 1200, 230 zero-cone rows) it has
+// 620 rows instead of about 1600 and its factorization costs 0.3–0.43 ms instead of 0.57–0.63 ms
+// here.
+//
+// Neither sparse path allocates after Analyze, but CHOLMOD allocates and frees a few work blocks in
+// each factorization and solve.
 //
 // NormalKkt (problems dominated by PSD cones, e.g. SDPA files, where a PSD cone of side p would
 // be a dense p(p+1)/2 block in the sparse matrix): the same elimination as DenseKkt, but the Schur
@@ -60,6 +66,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <cstdint>
 #include <vector>
 
 #include "contactplan/opt/cones.h"
@@ -176,13 +183,37 @@ class NormalKkt final : public KktSolver {
   Eigen::VectorXd g_, u_, t_, w_, rhs_;  // Work vectors.
 };
 
+// CHOLMOD's simplicial LDLᵀ of a quasi-definite matrix K (SparseKkt, SparseNormalKkt), given by
+// the pattern of its upper triangle: an AMD (postordered) ordering p and the symbolic analysis
+// once per pattern; each Factor scatters the values straight into the upper triangle of K(p, p),
+// which CHOLMOD factors in its natural order (no permuted transpose, no allocation). The pivots
+// of the first `num_positive` columns of K must come out positive, the others negative.
+class CholmodLdlt {
+ public:
+  CholmodLdlt();
+  ~CholmodLdlt();
+  CholmodLdlt(const CholmodLdlt&) = delete;
+  CholmodLdlt& operator=(const CholmodLdlt&) = delete;
+
+  // Entry k of the pattern is (row_idx[k], j) for col_ptr[j] ≤ k < col_ptr[j + 1], with
+  // row_idx[k] ≤ j, each entry once, any order within a column.
+  void Analyze(const std::vector<int>& col_ptr, const std::vector<int>& row_idx, int num_positive);
+  // LDLᵀ with values[k] at entry k; a pivot |d| < dbound is replaced by ±dbound (CHOLMOD's
+  // `dbound`). False on breakdown or a pivot of the wrong sign.
+  bool Factor(const std::vector<double>& values, double dbound);
+  // x = K⁻¹ b = pᵀ K(p, p)⁻¹ b(p) (length N each; x must not alias b).
+  void Solve(const Eigen::VectorXd& b, Eigen::VectorXd* x);
+
+ private:
+  struct Cholmod;
+  Cholmod* cm_;
+  int num_positive_ = 0;
+  std::vector<int> perm_;   // Row k of K(p, p) is row perm_[k] of K.
+  std::vector<int> k_pos_;  // Entry k of the pattern → position in the upper triangle of K(p, p).
+};
+
 class SparseKkt final : public KktSolver {
  public:
-  SparseKkt();
-  ~SparseKkt() override;
-  SparseKkt(const SparseKkt&) = delete;
-  SparseKkt& operator=(const SparseKkt&) = delete;
-
   void Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
                const ConeSet& cones) override;
   bool Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
@@ -192,17 +223,92 @@ class SparseKkt final : public KktSolver {
              Eigen::VectorXd* dx, Eigen::VectorXd* dz) override;
 
  private:
-  struct Cholmod;
-  Cholmod* cm_;
+  CholmodLdlt ldlt_;
   int n_ = 0, m_ = 0;
-  std::vector<int> p_pos_;      // Value k of P → position in K.
-  std::vector<int> a_pos_;      // Value k of A (column-major order) → position in K.
-  std::vector<int> diag_pos_;   // Diagonal (j, j) of K → position.
-  std::vector<int> block_pos_;  // Per dense H block column: position of its first in-block entry.
-  std::vector<int> perm_;       // AMD ordering p: row k of K(p, p) is row perm_[k] of K.
-  std::vector<int> k_pos_;      // Position in K → position in the upper triangle of K(p, p).
-  std::vector<double> kx_;      // Values of K (upper triangle, K's own column order).
+  std::vector<int> p_pos_;      // Value k of P → entry of K.
+  std::vector<int> a_pos_;      // Value k of A (column-major order) → entry of K.
+  std::vector<int> diag_pos_;   // Diagonal (j, j) of K → entry.
+  std::vector<int> block_pos_;  // Per dense H block column: entry of its first in-block row.
+  std::vector<double> kx_;      // Values of K's entries.
   Eigen::MatrixXd H_block_;     // Largest cone's dim × dim (allocated at Analyze).
+  Eigen::VectorXd rhs_, sol_;   // [r_x; r_z] and K⁻¹ of it.
 };
+
+// The pattern of SparseNormalKkt's reduced matrix (below), with the entry of K that each
+// contribution goes to.
+struct ReducedPattern {
+  enum class Kind { kNonnegative, kSecondOrder, kPsd };
+  struct Clique {
+    Kind kind;
+    int cone;                      // Its row (R₊) or index into the block list (Q, S₊).
+    int rows;                      // Rows of A_k.
+    int cols_begin, cols;          // Columns of A_k, increasing, in `cols`.
+    int gather_begin, gather_end;  // Its entries of A, in `gather`.
+    int pos_begin;                 // Entries of K for the lower triangle of C_k by columns
+                                   // (cols (cols + 1) / 2 of them), in `clique_pos`.
+  };
+  struct Gather {
+    int row, col;  // In the dense A_k (rows × cols).
+    int value;     // Index into A's values.
+  };
+  std::vector<Clique> cliques;
+  std::vector<int> cols;
+  std::vector<Gather> gather;
+  std::vector<int> clique_pos;
+  std::vector<int> p_pos;     // Value k of P → entry of K.
+  std::vector<int> a0_pos;    // Value k of A → entry of K (zero-cone rows), −1 elsewhere.
+  std::vector<int> diag_pos;  // Diagonal (j, j) of K → entry.
+  std::vector<int> col_ptr, row_idx;  // Upper triangle of K (CholmodLdlt::Analyze).
+  int max_rows = 0, max_cols = 0;     // Largest clique.
+
+  void Build(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+             const ConeSet& cones);
+};
+
+// The reduced matrix of DenseKkt, K = [P + δI + A_Iᵀ H_I⁻¹ A_I, A_0ᵀ; A_0, −δI] ((n + m_0)²,
+// H_I⁻¹ = W⁻¹W⁻ᵀ), kept sparse and factored by CHOLMOD (CholmodLdlt). Cone k (a nonnegative row,
+// a second-order or a PSD cone) adds the dense block C_k = A_kᵀ H_k⁻¹ A_k on the columns its rows
+// touch (a clique of the pattern):
+//   R₊ row i: a_i a_iᵀ / h_i;
+//   Q cone:   η⁻² (2 g gᵀ + Ãᵀ A_k), g = A_kᵀ u, Ã = A_k with its first row negated (Ãᵀ A_k =
+//             −A_kᵀ J A_k, from H⁻¹ = η⁻² (2 u uᵀ − J) as in NormalKkt);
+//   S₊ cone:  A_kᵀ [svec(T smat(a_j) T)]_j, a_j column j of A_k (H⁻¹(X) = T X T).
+// Against SparseKkt's full matrix it has n + m_0 rather than n + m rows, and its factorization
+// is cheaper when each cone touches few columns (trajectory optimization: one knot's inputs per
+// cone); a cone with a dense row makes a dense n × n block (kAuto compares the two counts of
+// FullKktNonzeros and ReducedKktNonzeros). No heap allocation of its own after
+// Analyze.
+class SparseNormalKkt final : public KktSolver {
+ public:
+  void Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+               const ConeSet& cones) override;
+  bool Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+              const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
+              const KktRegularization& reg) override;
+  // Uses the A given to the last Factor (which must outlive the solves).
+  void Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Eigen::VectorXd& r_z,
+             Eigen::VectorXd* dx, Eigen::VectorXd* dz) override;
+
+ private:
+  CholmodLdlt ldlt_;
+  ReducedPattern pattern_;
+  int n_ = 0, m_ = 0, m0_ = 0;
+  const Eigen::SparseMatrix<double>* A_ = nullptr;
+  std::vector<double> kx_;  // Values of K's entries.
+  struct PsdWork {
+    Eigen::MatrixXd X, TX, TXT;  // smat(a_j), T X, T X T (p × p).
+  };
+  Eigen::MatrixXd Ak_, At_, Ck_;       // A_k, Ã (Q) or H⁻¹ A_k (S₊), C_k (largest clique).
+  std::vector<PsdWork> psd_work_;      // Per PSD cone.
+  Eigen::VectorXd u_, g_;              // Q work.
+  Eigen::VectorXd w_, t_, rhs_, sol_;  // Solve work.
+};
+
+// Entries of the upper triangles of SparseKkt's full matrix and of SparseNormalKkt's reduced one
+// for the patterns of P (upper triangle) and A.
+int64_t FullKktNonzeros(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                        const ConeSet& cones);
+int64_t ReducedKktNonzeros(const Eigen::SparseMatrix<double>& P,
+                           const Eigen::SparseMatrix<double>& A, const ConeSet& cones);
 
 }  // namespace contactplan::opt

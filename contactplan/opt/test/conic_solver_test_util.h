@@ -28,14 +28,16 @@ inline SolverOptions WithKkt(KktMethod method) {
 
 // Every KKT path, and their test-name suffixes (INSTANTIATE_TEST_SUITE_P(Kkt, Suite, kAllKkt,
 // KktName)).
-inline const auto kAllKkt =
-    ::testing::Values(KktMethod::kDense, KktMethod::kSparse, KktMethod::kNormalEquations);
+inline const auto kAllKkt = ::testing::Values(
+    KktMethod::kDense, KktMethod::kSparse, KktMethod::kNormalEquations, KktMethod::kSparseNormal);
 inline std::string KktName(const ::testing::TestParamInfo<KktMethod>& info) {
   switch (info.param) {
     case KktMethod::kDense:
       return "Dense";
     case KktMethod::kSparse:
       return "Sparse";
+    case KktMethod::kSparseNormal:
+      return "SparseNormal";
     default:
       return "NormalEquations";
   }

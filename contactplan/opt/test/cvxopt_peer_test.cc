@@ -264,8 +264,9 @@ TEST_P(CvxoptPeer, StatusAndObjectiveAgreeWithCvxopt) {
 // A planar-pushing trust-region subproblem (plan/local/trajopt.cc, 4 knots: 20 dynamics rows, 32
 // bounds, 4 motion-set cones Q³ and 3 trust-region cones Q²) on which a Newton step grazed the apex
 // of a Q² and the step length missed the two nearby roots of t² − ‖x‖², so that s landed in −Q
-// (reported numerical_error). Dense and sparse paths against CVXOPT (told the problem is feasible
-// and bounded, as every trust-region subproblem is: CVXOPT's QP solver has no certificates).
+// (reported numerical_error). Dense and both sparse paths against CVXOPT (told the problem is
+// feasible and bounded, as every trust-region subproblem is: CVXOPT's QP solver has no
+// certificates).
 TEST(CvxoptPeerFixture, TrajoptSubproblemGrazingAConeApexSolves) {
   const char* source_dir = std::getenv("CONTACTPLAN_SOURCE_DIR");
   ASSERT_NE(source_dir, nullptr) << "CONTACTPLAN_SOURCE_DIR is set by ctest";
@@ -284,7 +285,7 @@ TEST(CvxoptPeerFixture, TrajoptSubproblemGrazingAConeApexSolves) {
   ASSERT_EQ(theirs.at("status").get<std::string>(), "solved");
   const double reference = theirs.at("primal_objective").get<double>();
   const ConicProblem problem = ParseConicJson(io::ReadFile(fixture), fixture);
-  for (KktMethod method : {KktMethod::kDense, KktMethod::kSparse}) {
+  for (KktMethod method : {KktMethod::kDense, KktMethod::kSparse, KktMethod::kSparseNormal}) {
     SolverOptions options;
     options.kkt_method = method;
     const SolveResult ours = Solve(problem, options);

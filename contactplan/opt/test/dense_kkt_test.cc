@@ -11,36 +11,14 @@
 #include "contactplan/opt/cones.h"
 #include "contactplan/opt/kkt.h"
 #include "contactplan/opt/test/conic_solver_test_util.h"
+#include "contactplan/opt/test/kkt_test_util.h"
 
 namespace contactplan::opt {
 namespace {
 
-Eigen::MatrixXd Random(int rows, int cols, std::mt19937* gen) {
-  std::normal_distribution<double> normal;
-  return Eigen::MatrixXd::NullaryExpr(rows, cols, [&] { return normal(*gen); });
-}
-
-// H = WᵀW of the current scaling, column by column.
-Eigen::MatrixXd DenseH(const ConeSet& cones) {
-  const int m = cones.rows();
-  Eigen::MatrixXd H(m, m);
-  Eigen::VectorXd unit = Eigen::VectorXd::Zero(m), column(m);
-  for (int j = 0; j < m; ++j) {
-    unit[j] = 1.0;
-    cones.ApplyH(unit, &column);
-    H.col(j) = column;
-    unit[j] = 0.0;
-  }
-  return H;
-}
-
-// Random s, z in the interior of K (λ_min = 1 on every cone) and their NT scaling.
-void ScaleAtRandomInteriorPoint(ConeSet* cones, std::mt19937* gen) {
-  Eigen::VectorXd s = Random(cones->rows(), 1, gen), z = Random(cones->rows(), 1, gen);
-  cones->ShiftToInterior(&s, 1.0, 1.0);
-  cones->ShiftToInterior(&z, 1.0, 1.0);
-  ASSERT_TRUE(cones->UpdateScaling(s, z));
-}
+using testing::DenseH;
+using testing::Gaussian;
+using testing::ScaleAtRandomInteriorPoint;
 
 // Analyze and Factor with the default regularization; false when the factorization fails.
 bool AnalyzeAndFactor(const Eigen::MatrixXd& P, const Eigen::MatrixXd& A, const ConeSet& cones,
@@ -60,13 +38,13 @@ TEST(DenseKkt, PositiveDefiniteReducedMatrixIsSolvedWithoutRefinement) {
     ConeSet cones;
     cones.Init(0, 4, std::vector<int>(20, 3), {});
     const int m = cones.rows();
-    const Eigen::MatrixXd B = Random(n, n, &gen);
+    const Eigen::MatrixXd B = Gaussian(n, n, &gen);
     const Eigen::MatrixXd P = 0.1 * (B * B.transpose() / n + Eigen::MatrixXd::Identity(n, n));
-    const Eigen::MatrixXd A = 0.01 * Random(m, n, &gen);
+    const Eigen::MatrixXd A = 0.01 * Gaussian(m, n, &gen);
     ScaleAtRandomInteriorPoint(&cones, &gen);
     DenseKkt kkt;
     ASSERT_TRUE(AnalyzeAndFactor(P, A, cones, &kkt));
-    const Eigen::VectorXd r_x = Random(n, 1, &gen), r_z = Random(m, 1, &gen);
+    const Eigen::VectorXd r_x = Gaussian(n, 1, &gen), r_z = Gaussian(m, 1, &gen);
     Eigen::VectorXd dx(n), dz(m);
     kkt.Solve(cones, r_x, r_z, &dx, &dz);
 
@@ -90,11 +68,11 @@ TEST(DenseKkt, SingularReducedMatrixFallsBackToStaticRegularization) {
   ConeSet cones;
   cones.Init(0, 2, {3}, {});
   const int m = cones.rows();
-  const Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n), A = Random(m, n, &gen);
+  const Eigen::MatrixXd P = Eigen::MatrixXd::Zero(n, n), A = Gaussian(m, n, &gen);
   ScaleAtRandomInteriorPoint(&cones, &gen);
   DenseKkt kkt;
   ASSERT_TRUE(AnalyzeAndFactor(P, A, cones, &kkt));
-  const Eigen::VectorXd r_x = A.transpose() * Random(m, 1, &gen), r_z = Random(m, 1, &gen);
+  const Eigen::VectorXd r_x = A.transpose() * Gaussian(m, 1, &gen), r_z = Gaussian(m, 1, &gen);
   Eigen::VectorXd dx(n), dz(m);
   kkt.Solve(cones, r_x, r_z, &dx, &dz);
   EXPECT_TRUE(dx.allFinite() && dz.allFinite());

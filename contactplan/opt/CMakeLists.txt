@@ -24,7 +24,7 @@ if(CONTACTPLAN_BUILD_TESTS)
                        test/conic_solver_derivative_test.cc test/conic_solver_warm_start_test.cc
                        test/conic_solver_sdp_test.cc test/dense_kkt_test.cc LIBS contactplan_opt)
   contactplan_add_test(conic_solver_alloc_test SOURCES test/conic_solver_alloc_test.cc
-                       LIBS contactplan_opt contactplan_testing)
-  contactplan_add_test(sparse_normal_kkt_test SOURCES test/sparse_normal_kkt_test.cc
                        LIBS contactplan_opt contactplan_testing contactplan_cholmod)
+  contactplan_add_test(sparse_normal_kkt_test SOURCES test/sparse_normal_kkt_test.cc
+                       LIBS contactplan_opt)
 endif()

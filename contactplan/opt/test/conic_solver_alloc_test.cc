@@ -1,33 +1,82 @@
-// The dense path allocates nothing on the heap once set up: re-solves, warm starts and UpdateData
-// run under the counting allocator (contactplan/testing/counting_allocator.h).
+// The conic solver allocates nothing on the heap once set up: re-solves, warm starts and
+// UpdateData run under the counting allocator (contactplan/testing/counting_allocator.h). On the
+// sparse paths CHOLMOD allocates and frees a few work blocks in each factorization and solve;
+// those are counted through SuiteSparse_config's allocation functions, and nothing else may
+// allocate.
+#include <SuiteSparse_config.h>
 #include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
 
 #include "contactplan/opt/conic_solver.h"
 #include "contactplan/opt/test/conic_solver_test_util.h"
+#include "contactplan/opt/test/trajopt_problem.h"
 #include "contactplan/testing/counting_allocator.h"
 
 namespace contactplan::opt {
 namespace {
 
-TEST(ConicSolverAllocation, DensePathSolvesWithoutHeapAllocation) {
-  const ConicProblem pr = testing::RandomCqdcProblem(22, 20, 3);
+std::atomic<long> cholmod_allocations{0};
+void* CountedMalloc(size_t size) {
+  ++cholmod_allocations;
+  return std::malloc(size);
+}
+void* CountedCalloc(size_t count, size_t size) {
+  ++cholmod_allocations;
+  return std::calloc(count, size);
+}
+void* CountedRealloc(void* p, size_t size) {
+  ++cholmod_allocations;
+  return std::realloc(p, size);
+}
+
+// Sets `pr` up on `method`, solves it, then counts the allocations of a re-solve, an UpdateData
+// to `pr` with c scaled by 1.1 and a warm-started solve; *cholmod gets CHOLMOD's share.
+long ResolveAllocations(const ConicProblem& pr, KktMethod method, long* cholmod,
+                        SolveStatus* status) {
   ConicProblem next = pr;
   next.c *= 1.1;
-  SolverOptions o;
-  o.kkt_method = KktMethod::kDense;
   ConicSolver solver;
-  solver.Setup(pr, o);
+  solver.Setup(pr, testing::WithKkt(method));
   const SolveResult first = solver.Solve();
-  ASSERT_EQ(first.status, SolveStatus::kSolved);
-  SolveStatus status = SolveStatus::kNumericalError;
+  EXPECT_EQ(first.status, SolveStatus::kSolved) << first.summary();
+  const SuiteSparse_config_struct saved = SuiteSparse_config;
+  SuiteSparse_config.malloc_func = CountedMalloc;
+  SuiteSparse_config.calloc_func = CountedCalloc;
+  SuiteSparse_config.realloc_func = CountedRealloc;
+  cholmod_allocations = 0;
   const long allocations = contactplan::testing::CountAllocations([&] {
     solver.Solve();
     solver.UpdateData(next);
     solver.Solve(first.x, first.s, first.y);
-    status = solver.result().status;
+    *status = solver.result().status;
   });
+  SuiteSparse_config = saved;
+  // Under sanitizers only operator new is counted, and CHOLMOD allocates with malloc.
+  *cholmod = contactplan::testing::CountsMalloc() ? cholmod_allocations.load() : 0;
+  return allocations;
+}
+
+TEST(ConicSolverAllocation, DensePathSolvesWithoutHeapAllocation) {
+  long cholmod = 0;
+  SolveStatus status = SolveStatus::kNumericalError;
+  EXPECT_EQ(ResolveAllocations(testing::RandomCqdcProblem(22, 20, 3), KktMethod::kDense, &cholmod,
+                               &status),
+            0);
   EXPECT_EQ(status, SolveStatus::kSolved);
-  EXPECT_EQ(allocations, 0);
+  EXPECT_EQ(cholmod, 0);
+}
+
+TEST(ConicSolverAllocation, SparsePathsAllocateOnlyCholmodsWork) {
+  const ConicProblem pr = testing::RandomTrajoptProblem(6, 8, 10, 2, 2);
+  for (KktMethod method : {KktMethod::kSparse, KktMethod::kSparseNormal}) {
+    long cholmod = 0;
+    SolveStatus status = SolveStatus::kNumericalError;
+    EXPECT_EQ(ResolveAllocations(pr, method, &cholmod, &status), cholmod)
+        << "method " << static_cast<int>(method);
+    EXPECT_EQ(status, SolveStatus::kSolved);
+  }
 }
 
 TEST(ConicSolverAllocation, DensePathBatchedDerivativesWithoutHeapAllocation) {

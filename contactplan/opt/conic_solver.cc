@@ -377,7 +377,7 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
       method = KktMethod::kNormalEquations;
     } else if (n + m <= opt.dense_max_dimension) {
       method = KktMethod::kDense;
-    } else if (ReducedKktNonzeros(Phat, Ahat, cones) <= FullKktNonzeros(Phat, Ahat, cones)) {
+    } else if (ReducedKktIsSmaller(Phat, Ahat, cones)) {
       method = KktMethod::kSparseNormal;
     } else {
       method = KktMethod::kSparse;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace contactplan::opt {
@@ -648,10 +649,9 @@ void SparseKkt::Solve(const ConeSet& cones, const Eigen::VectorXd& r_x, const Ei
   *dz = sol_.tail(m_);
 }
 
-void ReducedPattern::Build(const Eigen::SparseMatrix<double>& P,
-                           const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+void ReducedPattern::BuildCliques(const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
   const int n = static_cast<int>(A.cols()), m = static_cast<int>(A.rows());
-  const int m0 = cones.zero_rows(), N = n + m0;
+  const int m0 = cones.zero_rows();
   std::vector<int> row_ptr, row_col, row_val;
   RowsOf(A, m0, m, &row_ptr, &row_col, &row_val);
   cliques.clear();
@@ -693,7 +693,27 @@ void ReducedPattern::Build(const Eigen::SparseMatrix<double>& P,
   for (size_t c = 0; c < psd.size(); ++c) {
     add_clique(Kind::kPsd, static_cast<int>(c), psd[c].offset, psd[c].dim);
   }
+}
 
+int64_t ReducedPattern::Contributions(const Eigen::SparseMatrix<double>& P,
+                                      const Eigen::SparseMatrix<double>& A,
+                                      const ConeSet& cones) const {
+  const int m0 = cones.zero_rows();
+  int64_t count = P.nonZeros() + A.cols() + m0;
+  for (int k = 0; k < A.nonZeros(); ++k) count += A.innerIndexPtr()[k] < m0 ? 1 : 0;
+  for (const Clique& q : cliques) count += int64_t{q.cols} * (q.cols + 1) / 2;
+  return count;
+}
+
+void ReducedPattern::BuildEntries(const Eigen::SparseMatrix<double>& P,
+                                  const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+  const int n = static_cast<int>(A.cols());
+  const int m0 = cones.zero_rows(), N = n + m0;
+  if (Contributions(P, A, cones) > std::numeric_limits<int>::max()) {
+    throw std::length_error(
+        "the reduced KKT matrix has too many entries for 32-bit indices (a cone on too many "
+        "columns): use KktMethod::kSparse");
+  }
   // Every contribution as an upper-triangle entry (row ≤ col), duplicates included; then the
   // distinct entries column by column (a counting sort by column and a marker per row), so that
   // each contribution knows its entry.
@@ -762,7 +782,8 @@ void SparseNormalKkt::Analyze(const Eigen::SparseMatrix<double>& P,
   n_ = static_cast<int>(A.cols());
   m_ = static_cast<int>(A.rows());
   m0_ = cones.zero_rows();
-  pattern_.Build(P, A, cones);
+  pattern_.BuildCliques(A, cones);
+  pattern_.BuildEntries(P, A, cones);
   ldlt_.Analyze(pattern_.col_ptr, pattern_.row_idx, n_);
   kx_.assign(pattern_.row_idx.size(), 0.0);
   Ak_.setZero(pattern_.max_rows, pattern_.max_cols);
@@ -799,7 +820,8 @@ bool SparseNormalKkt::Factor(const Eigen::SparseMatrix<double>& P,
   for (const ReducedPattern::Clique& q : pt.cliques) {
     const int* pos = pt.clique_pos.data() + q.pos_begin;
     if (q.kind == ReducedPattern::Kind::kNonnegative) {
-      // a aᵀ / h, a's entries by increasing column (the clique's column order).
+      // a aᵀ / h: the row's gathers are one per column, by increasing column (A compressed), so
+      // gather b is clique column b.
       const double inv_h = 1.0 / cones.NonnegativeH(q.cone);
       const ReducedPattern::Gather* e = pt.gather.data() + q.gather_begin;
       for (int b = 0, p = 0; b < q.cols; ++b) {
@@ -876,11 +898,17 @@ int64_t FullKktNonzeros(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
   return count;
 }
 
-int64_t ReducedKktNonzeros(const Eigen::SparseMatrix<double>& P,
-                           const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+bool ReducedKktIsSmaller(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                         const ConeSet& cones) {
+  const int64_t full = FullKktNonzeros(P, A, cones);
   ReducedPattern pattern;
-  pattern.Build(P, A, cones);
-  return static_cast<int64_t>(pattern.row_idx.size());
+  pattern.BuildCliques(A, cones);
+  for (const ReducedPattern::Clique& q : pattern.cliques) {
+    if (int64_t{q.cols} * (q.cols + 1) / 2 > full) return false;  // Its entries are distinct.
+  }
+  if (pattern.Contributions(P, A, cones) <= full) return true;
+  pattern.BuildEntries(P, A, cones);
+  return static_cast<int64_t>(pattern.row_idx.size()) <= full;
 }
 
 }  // namespace contactplan::opt

@@ -32,11 +32,11 @@
 // SparseNormalKkt (large problems whose cones each touch few columns, the default there):
 // DenseKkt's reduced matrix kept sparse, through the same CholmodLdlt. On the
 // trajectory-optimization subproblems of plan/local (n = 390, m ≈ 1200, 230 zero-cone rows) it has
-// 620 rows instead of about 1600 and its factorization costs 0.3–0.43 ms instead of 0.57–0.63 ms
+// 620 rows instead of about 1600 and its factorization costs 0.29–0.43 ms instead of 0.57–0.63 ms
 // here.
 //
-// Neither sparse path allocates after Analyze, but CHOLMOD allocates and frees a few work blocks in
-// each factorization and solve.
+// CHOLMOD allocates and frees a few work blocks of its own in the sparse paths' factorizations or
+// solves (conic_solver_alloc_test.cc counts them apart).
 //
 // NormalKkt (problems dominated by PSD cones, e.g. SDPA files, where a PSD cone of side p would
 // be a dense p(p+1)/2 block in the sparse matrix): the same elimination as DenseKkt, but the Schur
@@ -80,7 +80,8 @@ constexpr double kRelativePivot = 1e-13;
 struct KktRegularization {
   double static_delta = 1e-8;   // δ.
   double dynamic_eps = 1e-13;   // Pivots with |d| < ε (or of the wrong sign) are replaced...
-  double dynamic_delta = 2e-7;  // ...by ±δ_dyn.
+  double dynamic_delta = 2e-7;  // ...by ±δ_dyn (dense paths; CHOLMOD, in the sparse ones, raises
+                                // |d| < ε to ±ε and fails on a wrong sign).
 };
 
 class KktSolver {
@@ -261,8 +262,16 @@ struct ReducedPattern {
   std::vector<int> col_ptr, row_idx;  // Upper triangle of K (CholmodLdlt::Analyze).
   int max_rows = 0, max_cols = 0;     // Largest clique.
 
-  void Build(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
-             const ConeSet& cones);
+  // The cliques, their columns and gathers: O(nnz(A)).
+  void BuildCliques(const Eigen::SparseMatrix<double>& A, const ConeSet& cones);
+  // Contributions to K's upper triangle counting duplicates (P, the diagonal, the cliques, A_0):
+  // an upper bound on K's entries. After BuildCliques.
+  int64_t Contributions(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                        const ConeSet& cones) const;
+  // The entries of K and where each contribution goes, after BuildCliques; throws
+  // std::length_error when the contributions would overflow 32-bit indices.
+  void BuildEntries(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                    const ConeSet& cones);
 };
 
 // The reduced matrix of DenseKkt, K = [P + δI + A_Iᵀ H_I⁻¹ A_I, A_0ᵀ; A_0, −δI] ((n + m_0)²,
@@ -275,9 +284,9 @@ struct ReducedPattern {
 //   S₊ cone:  A_kᵀ [svec(T smat(a_j) T)]_j, a_j column j of A_k (H⁻¹(X) = T X T).
 // Against SparseKkt's full matrix it has n + m_0 rather than n + m rows, and its factorization
 // is cheaper when each cone touches few columns (trajectory optimization: one knot's inputs per
-// cone); a cone with a dense row makes a dense n × n block (kAuto compares the two counts of
-// FullKktNonzeros and ReducedKktNonzeros). No heap allocation of its own after
-// Analyze.
+// cone); a cone with a dense row makes a dense n × n block (kAuto: ReducedKktIsSmaller). After
+// Analyze it allocates nothing itself; Eigen's products of large cliques take heap blocking
+// buffers (none at 100 columns, some at 300), and CHOLMOD allocates work blocks of its own.
 class SparseNormalKkt final : public KktSolver {
  public:
   void Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
@@ -304,11 +313,15 @@ class SparseNormalKkt final : public KktSolver {
   Eigen::VectorXd w_, t_, rhs_, sol_;  // Solve work.
 };
 
-// Entries of the upper triangles of SparseKkt's full matrix and of SparseNormalKkt's reduced one
-// for the patterns of P (upper triangle) and A.
+// Entries of the upper triangle of SparseKkt's full matrix for the patterns of P (upper triangle,
+// n × n, possibly without entries) and A.
 int64_t FullKktNonzeros(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
                         const ConeSet& cones);
-int64_t ReducedKktNonzeros(const Eigen::SparseMatrix<double>& P,
-                           const Eigen::SparseMatrix<double>& A, const ConeSet& cones);
+// Whether SparseNormalKkt's reduced matrix has no more upper-triangle entries than the full one
+// (kAuto's choice between them). Bounds decide first, in O(nnz(A)): a clique alone with more
+// entries than the full matrix says no (a dense cone row), all contributions within it say yes;
+// only otherwise is the reduced pattern formed and counted.
+bool ReducedKktIsSmaller(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+                         const ConeSet& cones);
 
 }  // namespace contactplan::opt

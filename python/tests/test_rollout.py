@@ -107,10 +107,11 @@ class GilReleaseTest(unittest.TestCase):
         # A worker stamps the clock as fast as it can. Were the GIL held by
         # the rollout, the worker could only run within one switch interval
         # of the call's start or end: its stamps would miss the middle half
-        # of a call that lasts many switch intervals.
+        # of a call that lasts many switch intervals (20 000 planar-hand steps:
+        # about 50 ms, against the 10 ms it must exceed).
         model = planar_hand()
         simulator = contactplan.Simulator(model)
-        U = np.tile(SQUEEZE, (4000, 1))
+        U = np.tile(SQUEEZE, (20000, 1))
         switch_interval = sys.getswitchinterval()
         sys.setswitchinterval(1e-3)
         self.addCleanup(sys.setswitchinterval, switch_interval)
@@ -131,7 +132,7 @@ class GilReleaseTest(unittest.TestCase):
         end = time.perf_counter()
         stop.set()
         worker.join()
-        self.assertEqual(result.steps, 4000)
+        self.assertEqual(result.steps, 20000)
         duration = end - begin
         self.assertGreater(duration, 10 * sys.getswitchinterval(),
                            "rollout too short to tell; lengthen it")

@@ -17,6 +17,8 @@
 namespace contactplan::opt {
 namespace {
 
+// SuiteSparse 5 (Debian 12) exposes its allocation functions as the SuiteSparse_config struct;
+// SuiteSparse 7 replaces the struct by SuiteSparse_config_*_func_set and _get.
 std::atomic<long> cholmod_allocations{0};
 void* CountedMalloc(size_t size) {
   ++cholmod_allocations;

@@ -1,7 +1,9 @@
 // SparseNormalKkt (kkt.h): the sparse reduced matrix solves the regularized full system (compared
 // with a pivoted LU of the full matrix) on every cone kind, kAuto picks it when the cones touch
 // few columns and the full matrix when a cone row is dense, and the solver's answers on it agree
-// with the full sparse matrix's. Its allocations: conic_solver_alloc_test.cc.
+// with the full sparse matrix's (and the dense path's, with a PSD cone beside the others); the
+// entry counts behind that choice against counts on dense boolean patterns. Its allocations:
+// conic_solver_alloc_test.cc.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -134,6 +136,126 @@ TEST(SparseNormalKkt, AutoKeepsTheFullMatrixWhenAConeRowIsDense) {
   automatic.Setup(pr, SolverOptions());
   EXPECT_EQ(automatic.kkt_method(), KktMethod::kSparse);
   EXPECT_EQ(automatic.Solve().status, SolveStatus::kSolved) << automatic.result().summary();
+}
+
+// The upper-triangle entries of the full and of the reduced matrix, counted on dense boolean
+// patterns: P's stored entries, every diagonal, A (full) or each cone's columns × columns and A_0
+// (reduced), the cones' H blocks (full).
+struct Counts {
+  int64_t full = 0, reduced = 0;
+};
+Counts CountOnDensePatterns(const Eigen::SparseMatrix<double>& P,
+                            const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+  const int n = static_cast<int>(A.cols()), m = static_cast<int>(A.rows());
+  const int m0 = cones.zero_rows();
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic> full(n + m, n + m), reduced(n + m0, n + m0);
+  full.setConstant(false);
+  reduced.setConstant(false);
+  for (int j = 0; j < n; ++j) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(P, j); it; ++it) {
+      full(it.row(), j) = reduced(it.row(), j) = true;
+    }
+  }
+  full.diagonal().setConstant(true);
+  reduced.diagonal().setConstant(true);
+  std::vector<std::vector<int>> cols_of_row(m);
+  for (int j = 0; j < n; ++j) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(A, j); it; ++it) {
+      const int i = static_cast<int>(it.row());
+      full(j, n + i) = true;
+      if (i < m0) reduced(j, n + i) = true;
+      cols_of_row[i].push_back(j);
+    }
+  }
+  const auto clique = [&](int first, int rows) {
+    for (int r1 = first; r1 < first + rows; ++r1) {
+      for (int r2 = first; r2 < first + rows; ++r2) {
+        if (r1 <= r2) full(n + r1, n + r2) = true;
+        for (int a : cols_of_row[r1]) {
+          for (int b : cols_of_row[r2]) reduced(std::min(a, b), std::max(a, b)) = true;
+        }
+      }
+    }
+  };
+  for (int i = m0; i < m0 + cones.nonnegative_rows(); ++i) clique(i, 1);
+  for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
+    for (const ConeSet::Block& b : *blocks) clique(b.offset, b.dim);
+  }
+  return {full.count(), reduced.count()};
+}
+
+TEST(SparseNormalKkt, CountsMatchTheMatricesPatterns) {
+  std::mt19937 gen(7);
+  ConeSet mixed;
+  mixed.Init(3, 5, {3, 4, 5}, {3, 2});
+  const Eigen::MatrixXd B = Gaussian(30, 30, &gen);
+  Eigen::MatrixXd P = B * B.transpose();
+  P.diagonal().head(10).setZero();  // Some columns without a diagonal entry in P.
+  const Eigen::MatrixXd A = BlockSparse(mixed, 30, 6, &gen);
+  const ConicProblem trajopt = Trajopt(1), dense_row = WithDenseRow(trajopt);
+  struct Case {
+    const char* name;
+    Eigen::SparseMatrix<double> P, A;
+    ConeSet cones;
+  };
+  const auto cones_of = [](const ConicProblem& pr) {
+    ConeSet cones;
+    cones.Init(pr.cones.zero, pr.cones.nonnegative, pr.cones.second_order, pr.cones.psd);
+    return cones;
+  };
+  std::vector<Case> cases = {
+      {"mixed cones", testing::SparseUpper(P), testing::Sparse(A), mixed},
+      {"mixed cones, empty P", Eigen::SparseMatrix<double>(30, 30), testing::Sparse(A), mixed},
+      {"trajopt", trajopt.P, trajopt.A, cones_of(trajopt)},
+      {"trajopt with a dense row", dense_row.P, dense_row.A, cones_of(dense_row)}};
+  for (Case& c : cases) {
+    c.P.makeCompressed();
+    c.A.makeCompressed();
+    const Counts counts = CountOnDensePatterns(c.P, c.A, c.cones);
+    EXPECT_EQ(FullKktNonzeros(c.P, c.A, c.cones), counts.full) << c.name;
+    ReducedPattern pattern;
+    pattern.BuildCliques(c.A, c.cones);
+    EXPECT_GE(pattern.Contributions(c.P, c.A, c.cones), counts.reduced) << c.name;
+    pattern.BuildEntries(c.P, c.A, c.cones);
+    EXPECT_EQ(static_cast<int64_t>(pattern.row_idx.size()), counts.reduced) << c.name;
+    EXPECT_EQ(ReducedKktIsSmaller(c.P, c.A, c.cones), counts.reduced <= counts.full) << c.name;
+  }
+  EXPECT_TRUE(ReducedKktIsSmaller(cases[2].P, cases[2].A, cases[2].cones));
+  EXPECT_FALSE(ReducedKktIsSmaller(cases[3].P, cases[3].A, cases[3].cones));
+}
+
+TEST(SparseNormalKkt, AutoPicksItWithAPsdConeBesideTheOthersAndAgreesWithTheDensePath) {
+  // The trajopt problem with P ≠ 0 and one S₊³ cone on 4 inputs, svec(I) − A_k x ∈ S₊ (x = 0
+  // feasible): too few PSD rows for the normal equations, so kAuto compares the sparse matrices.
+  ConicProblem pr = Trajopt(3);
+  const int n = static_cast<int>(pr.c.size()), m = static_cast<int>(pr.b.size());
+  std::mt19937 gen(11);
+  std::vector<Eigen::Triplet<double>> a;
+  for (int j = 0; j < n; ++j) {
+    for (Eigen::SparseMatrix<double>::InnerIterator it(pr.A, j); it; ++it) {
+      a.emplace_back(static_cast<int>(it.row()), j, it.value());
+    }
+  }
+  const Eigen::MatrixXd Ak = 0.3 * Gaussian(6, 4, &gen);
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 4; ++c) a.emplace_back(m + r, 3 * c, Ak(r, c));
+  }
+  pr.A.resize(m + 6, n);
+  pr.A.setFromTriplets(a.begin(), a.end());
+  pr.b.conservativeResize(m + 6);
+  pr.b.tail(6) << 1.0, 0.0, 0.0, 1.0, 0.0, 1.0;  // svec(I₃), by columns of the lower triangle.
+  pr.cones.psd = {3};
+  ConicSolver automatic, dense;
+  automatic.Setup(pr, SolverOptions());
+  dense.Setup(pr, testing::WithKkt(KktMethod::kDense));
+  EXPECT_EQ(automatic.kkt_method(), KktMethod::kSparseNormal);
+  const SolveResult& ra = automatic.Solve();
+  const SolveResult& rd = dense.Solve();
+  testing::ExpectOptimal(pr, ra, 1e-7);
+  testing::ExpectOptimal(pr, rd, 1e-7);
+  EXPECT_NEAR(ra.primal_objective, rd.primal_objective,
+              1e-7 * (1.0 + std::abs(rd.primal_objective)));
+  EXPECT_LE((ra.x - rd.x).lpNorm<Eigen::Infinity>(), 1e-5);
 }
 
 }  // namespace

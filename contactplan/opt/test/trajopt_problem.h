@@ -21,7 +21,7 @@ namespace contactplan::opt::testing {
 //                          (ε, δu_t) ∈ Q^{1+nr}                              (trust region),
 //                          λ̄_tk + B_λ,tk δu_t ∈ Q³, k < contacts           (motion-set cones),
 // with P = input-difference and goal terms on δq_t, dense random A_t, B_t, B_λ,tk.
-// Allegro: T = 10, nr = 16, nq = 23 (n = 390, 1540 rows).
+// Allegro: T = 10, nr = 16, nq = 23 (n = 390, 1360 rows).
 inline ConicProblem RandomTrajoptProblem(int T, int nr, int nq, int contacts, unsigned seed) {
   std::mt19937 gen(seed);
   std::normal_distribution<double> normal;

@@ -8,6 +8,7 @@
 
 #include <Eigen/Dense>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "contactplan/opt/cones.h"
@@ -110,22 +111,28 @@ ConicProblem WithDenseRow(const ConicProblem& pr) {
   return out;
 }
 
+// kAuto takes the reduced sparse matrix for `pr`, and its solution agrees with `reference`'s.
+void ExpectAutoPicksItAndAgreesWith(const ConicProblem& pr, KktMethod reference,
+                                    const std::string& label) {
+  ASSERT_GT(pr.c.size() + pr.b.size(), SolverOptions().dense_max_dimension) << label;
+  ConicSolver automatic, other;
+  automatic.Setup(pr, SolverOptions());
+  other.Setup(pr, testing::WithKkt(reference));
+  EXPECT_EQ(automatic.kkt_method(), KktMethod::kSparseNormal) << label;
+  const SolveResult& ra = automatic.Solve();
+  const SolveResult& ro = other.Solve();
+  testing::ExpectOptimal(pr, ra, 1e-7);
+  testing::ExpectOptimal(pr, ro, 1e-7);
+  EXPECT_NEAR(ra.primal_objective, ro.primal_objective,
+              1e-7 * (1.0 + std::abs(ro.primal_objective)))
+      << label;
+  EXPECT_LE((ra.x - ro.x).lpNorm<Eigen::Infinity>(), 1e-5) << label;
+}
+
 TEST(SparseNormalKkt, AutoPicksItWhenConesTouchFewColumnsAndAgreesWithTheFullMatrix) {
   for (unsigned seed = 1; seed <= 3; ++seed) {
-    const ConicProblem pr = Trajopt(seed);
-    ASSERT_GT(pr.c.size() + pr.b.size(), SolverOptions().dense_max_dimension);
-    ConicSolver automatic, full;
-    automatic.Setup(pr, SolverOptions());
-    full.Setup(pr, testing::WithKkt(KktMethod::kSparse));
-    EXPECT_EQ(automatic.kkt_method(), KktMethod::kSparseNormal);
-    const SolveResult& ra = automatic.Solve();
-    const SolveResult& rf = full.Solve();
-    testing::ExpectOptimal(pr, ra, 1e-7);
-    testing::ExpectOptimal(pr, rf, 1e-7);
-    EXPECT_NEAR(ra.primal_objective, rf.primal_objective,
-                1e-7 * (1.0 + std::abs(rf.primal_objective)))
-        << "seed " << seed;
-    EXPECT_LE((ra.x - rf.x).lpNorm<Eigen::Infinity>(), 1e-5) << "seed " << seed;
+    ExpectAutoPicksItAndAgreesWith(Trajopt(seed), KktMethod::kSparse,
+                                   "seed " + std::to_string(seed));
   }
 }
 
@@ -245,17 +252,7 @@ TEST(SparseNormalKkt, AutoPicksItWithAPsdConeBesideTheOthersAndAgreesWithTheDens
   pr.b.conservativeResize(m + 6);
   pr.b.tail(6) << 1.0, 0.0, 0.0, 1.0, 0.0, 1.0;  // svec(I₃), by columns of the lower triangle.
   pr.cones.psd = {3};
-  ConicSolver automatic, dense;
-  automatic.Setup(pr, SolverOptions());
-  dense.Setup(pr, testing::WithKkt(KktMethod::kDense));
-  EXPECT_EQ(automatic.kkt_method(), KktMethod::kSparseNormal);
-  const SolveResult& ra = automatic.Solve();
-  const SolveResult& rd = dense.Solve();
-  testing::ExpectOptimal(pr, ra, 1e-7);
-  testing::ExpectOptimal(pr, rd, 1e-7);
-  EXPECT_NEAR(ra.primal_objective, rd.primal_objective,
-              1e-7 * (1.0 + std::abs(rd.primal_objective)));
-  EXPECT_LE((ra.x - rd.x).lpNorm<Eigen::Infinity>(), 1e-5);
+  ExpectAutoPicksItAndAgreesWith(pr, KktMethod::kDense, "with S₊³");
 }
 
 }  // namespace

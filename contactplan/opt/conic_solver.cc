@@ -9,6 +9,7 @@
 #include <limits>
 #include <stdexcept>
 #include <tuple>
+#include <utility>
 
 #include "contactplan/io/clock.h"
 #include "contactplan/io/error.h"
@@ -370,6 +371,7 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
   Phat = orig.P;
 
   method = opt.kkt_method;
+  ReducedPattern reduced;  // Built by kAuto's choice, for SparseNormalKkt.
   if (method == KktMethod::kAuto) {
     int psd_rows = 0;
     for (const ConeSet::Block& b : cones.psd_blocks()) psd_rows += b.dim;
@@ -377,7 +379,7 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
       method = KktMethod::kNormalEquations;
     } else if (n + m <= opt.dense_max_dimension) {
       method = KktMethod::kDense;
-    } else if (ReducedKktIsSmaller(Phat, Ahat, cones)) {
+    } else if (ReducedKktIsSmaller(Phat, Ahat, cones, &reduced)) {
       method = KktMethod::kSparseNormal;
     } else {
       method = KktMethod::kSparse;
@@ -421,7 +423,11 @@ void ConicSolver::Impl::BuildStructure(const ConicProblem& problem) {
   result.s.setZero(m);
   result.y.setZero(m);
   cones.Identity(&e_m);
-  kkt->Analyze(Phat, Ahat, cones);
+  if (method == KktMethod::kSparseNormal && !reduced.cliques.empty()) {
+    static_cast<SparseNormalKkt*>(kkt.get())->Analyze(Phat, Ahat, cones, std::move(reduced));
+  } else {
+    kkt->Analyze(Phat, Ahat, cones);
+  }
 }
 
 void ConicSolver::Impl::DataInfNorms(bool with_a) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 namespace contactplan::opt {
 namespace {
@@ -554,13 +555,8 @@ void SparseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
   n_ = static_cast<int>(A.cols());
   m_ = static_cast<int>(A.rows());
   const int N = n_ + m_;
-  // Row-wise view of A's pattern: for row i, (column j, value index k), j increasing.
-  std::vector<std::vector<std::pair<int, int>>> a_rows(m_);
-  for (int j = 0; j < n_; ++j) {
-    for (int k = A.outerIndexPtr()[j]; k < A.outerIndexPtr()[j + 1]; ++k) {
-      a_rows[A.innerIndexPtr()[k]].push_back({j, k});
-    }
-  }
+  std::vector<int> row_ptr, row_col, row_val;
+  RowsOf(A, 0, m_, &row_ptr, &row_col, &row_val);
   std::vector<int> block_offset(m_, -1);
   for (const auto* blocks : {&cones.second_order_blocks(), &cones.psd_blocks()}) {
     for (const ConeSet::Block& b : *blocks) {
@@ -586,9 +582,9 @@ void SparseKkt::Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
     col_ptr[j + 1] = static_cast<int>(row_idx.size());
   }
   for (int i = 0; i < m_; ++i) {
-    for (const auto& [j, k] : a_rows[i]) {
-      a_pos_[k] = static_cast<int>(row_idx.size());
-      row_idx.push_back(j);
+    for (int e = row_ptr[i]; e < row_ptr[i + 1]; ++e) {
+      a_pos_[row_val[e]] = static_cast<int>(row_idx.size());
+      row_idx.push_back(row_col[e]);
     }
     const int o = block_offset[i] >= 0 ? block_offset[i] : i;
     block_pos_[i] = static_cast<int>(row_idx.size());
@@ -657,6 +653,8 @@ void ReducedPattern::BuildCliques(const Eigen::SparseMatrix<double>& A, const Co
   cliques.clear();
   cols.clear();
   gather.clear();
+  col_ptr.clear();
+  row_idx.clear();
   max_rows = max_cols = 0;
   std::vector<int> local(n, -1);  // Column of A → its column in the current clique.
   const auto add_clique = [&](Kind kind, int cone, int first_row, int rows) {
@@ -779,11 +777,19 @@ void ReducedPattern::BuildEntries(const Eigen::SparseMatrix<double>& P,
 
 void SparseNormalKkt::Analyze(const Eigen::SparseMatrix<double>& P,
                               const Eigen::SparseMatrix<double>& A, const ConeSet& cones) {
+  ReducedPattern pattern;
+  pattern.BuildCliques(A, cones);
+  Analyze(P, A, cones, std::move(pattern));
+}
+
+void SparseNormalKkt::Analyze(const Eigen::SparseMatrix<double>& P,
+                              const Eigen::SparseMatrix<double>& A, const ConeSet& cones,
+                              ReducedPattern pattern) {
   n_ = static_cast<int>(A.cols());
   m_ = static_cast<int>(A.rows());
   m0_ = cones.zero_rows();
-  pattern_.BuildCliques(A, cones);
-  pattern_.BuildEntries(P, A, cones);
+  pattern_ = std::move(pattern);
+  if (pattern_.col_ptr.empty()) pattern_.BuildEntries(P, A, cones);
   ldlt_.Analyze(pattern_.col_ptr, pattern_.row_idx, n_);
   kx_.assign(pattern_.row_idx.size(), 0.0);
   Ak_.setZero(pattern_.max_rows, pattern_.max_cols);
@@ -899,16 +905,15 @@ int64_t FullKktNonzeros(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
 }
 
 bool ReducedKktIsSmaller(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
-                         const ConeSet& cones) {
+                         const ConeSet& cones, ReducedPattern* pattern) {
   const int64_t full = FullKktNonzeros(P, A, cones);
-  ReducedPattern pattern;
-  pattern.BuildCliques(A, cones);
-  for (const ReducedPattern::Clique& q : pattern.cliques) {
+  pattern->BuildCliques(A, cones);
+  for (const ReducedPattern::Clique& q : pattern->cliques) {
     if (int64_t{q.cols} * (q.cols + 1) / 2 > full) return false;  // Its entries are distinct.
   }
-  if (pattern.Contributions(P, A, cones) <= full) return true;
-  pattern.BuildEntries(P, A, cones);
-  return static_cast<int64_t>(pattern.row_idx.size()) <= full;
+  if (pattern->Contributions(P, A, cones) <= full) return true;
+  pattern->BuildEntries(P, A, cones);
+  return static_cast<int64_t>(pattern->row_idx.size()) <= full;
 }
 
 }  // namespace contactplan::opt

@@ -262,7 +262,7 @@ struct ReducedPattern {
   std::vector<int> col_ptr, row_idx;  // Upper triangle of K (CholmodLdlt::Analyze).
   int max_rows = 0, max_cols = 0;     // Largest clique.
 
-  // The cliques, their columns and gathers: O(nnz(A)).
+  // The cliques, their columns and gathers, O(nnz(A)); clears the entries.
   void BuildCliques(const Eigen::SparseMatrix<double>& A, const ConeSet& cones);
   // Contributions to K's upper triangle counting duplicates (P, the diagonal, the cliques, A_0):
   // an upper bound on K's entries. After BuildCliques.
@@ -291,6 +291,10 @@ class SparseNormalKkt final : public KktSolver {
  public:
   void Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
                const ConeSet& cones) override;
+  // The same with `pattern` already built for these P, A and cones: its cliques, and its entries
+  // too unless col_ptr is empty (ReducedKktIsSmaller's, so that kAuto builds it once).
+  void Analyze(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
+               const ConeSet& cones, ReducedPattern pattern);
   bool Factor(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
               const Eigen::MatrixXd& Pd, const Eigen::MatrixXd& Ad, const ConeSet& cones,
               const KktRegularization& reg) override;
@@ -320,8 +324,9 @@ int64_t FullKktNonzeros(const Eigen::SparseMatrix<double>& P, const Eigen::Spars
 // Whether SparseNormalKkt's reduced matrix has no more upper-triangle entries than the full one
 // (kAuto's choice between them). Bounds decide first, in O(nnz(A)): a clique alone with more
 // entries than the full matrix says no (a dense cone row), all contributions within it say yes;
-// only otherwise is the reduced pattern formed and counted.
+// only otherwise is the reduced pattern formed and counted. *pattern gets what was built (the
+// cliques, and the entries when counted), for SparseNormalKkt::Analyze.
 bool ReducedKktIsSmaller(const Eigen::SparseMatrix<double>& P, const Eigen::SparseMatrix<double>& A,
-                         const ConeSet& cones);
+                         const ConeSet& cones, ReducedPattern* pattern);
 
 }  // namespace contactplan::opt

@@ -225,10 +225,13 @@ TEST(SparseNormalKkt, CountsMatchTheMatricesPatterns) {
     EXPECT_GE(pattern.Contributions(c.P, c.A, c.cones), counts.reduced) << c.name;
     pattern.BuildEntries(c.P, c.A, c.cones);
     EXPECT_EQ(static_cast<int64_t>(pattern.row_idx.size()), counts.reduced) << c.name;
-    EXPECT_EQ(ReducedKktIsSmaller(c.P, c.A, c.cones), counts.reduced <= counts.full) << c.name;
+    ReducedPattern decided;
+    EXPECT_EQ(ReducedKktIsSmaller(c.P, c.A, c.cones, &decided), counts.reduced <= counts.full)
+        << c.name;
   }
-  EXPECT_TRUE(ReducedKktIsSmaller(cases[2].P, cases[2].A, cases[2].cones));
-  EXPECT_FALSE(ReducedKktIsSmaller(cases[3].P, cases[3].A, cases[3].cones));
+  ReducedPattern decided;
+  EXPECT_TRUE(ReducedKktIsSmaller(cases[2].P, cases[2].A, cases[2].cones, &decided));
+  EXPECT_FALSE(ReducedKktIsSmaller(cases[3].P, cases[3].A, cases[3].cones, &decided));
 }
 
 TEST(SparseNormalKkt, AutoPicksItWithAPsdConeBesideTheOthersAndAgreesWithTheDensePath) {
